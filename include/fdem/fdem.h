@@ -1,0 +1,73 @@
+/* FDem: combined finite-discrete element (FEM-DEM) model of a glass body,
+   in the style of a PETSc object. It owns the mesh (a DMPlex with one set of
+   nodes per fracturing cell) and the physics, configures a TS that the
+   caller owns, and exposes its force evaluation.
+
+   Typical use (see src/apps/impact.cxx):
+     FDemCreate(comm, &fd);
+     FDemSetFromOptions(fd);          // -fdem_mesh file.geo, materials, ...
+     FDemSetUp(fd);                   // mesh, distribution, joints, mass
+     TSCreate(comm, &ts);
+     FDemSetUpTS(fd, ts);             // RHS, default scheme, post-step, monitor
+     TSSetFromOptions(ts);
+     FDemCreateState(fd, &U);         // initial displacement and velocity
+     TSSolve(ts, U);
+     FDemDestroy(&fd);
+
+   State vector layout: per point of the DM (a cell of a fracturing region,
+   or a vertex of a shared-node region), the displacements of its nodes
+   followed by their velocities. Force vectors have the same layout with the
+   nodal forces in the displacement slots. */
+#ifndef FDEM_H
+#define FDEM_H
+
+#include <petscts.h>
+#include <petscdmplex.h>
+
+PETSC_EXTERN PetscClassId FDEM_CLASSID;
+
+typedef struct _p_FDem *FDem;
+
+/* A host application's force term: add forces (displacement slots, N) for state U at time t into F. */
+typedef PetscErrorCode (*FDemExternalForceFn)(FDem, PetscReal t, Vec U, Vec F, void *ctx);
+
+PETSC_EXTERN PetscErrorCode FDemInitializePackage(void);
+PETSC_EXTERN PetscErrorCode FDemCreate(MPI_Comm, FDem *);
+PETSC_EXTERN PetscErrorCode FDemDestroy(FDem *);
+PETSC_EXTERN PetscErrorCode FDemSetOptionsPrefix(FDem, const char[]);
+PETSC_EXTERN PetscErrorCode FDemAppendOptionsPrefix(FDem, const char[]);
+PETSC_EXTERN PetscErrorCode FDemGetOptionsPrefix(FDem, const char *[]);
+/* Mesh: a gmsh .geo (meshed at set-up) or .msh file, or a serial DMPlex with gmsh labels. */
+PETSC_EXTERN PetscErrorCode FDemSetMeshFile(FDem, const char[]);
+PETSC_EXTERN PetscErrorCode FDemSetDM(FDem, DM);
+PETSC_EXTERN PetscErrorCode FDemGetDM(FDem, DM *);
+PETSC_EXTERN PetscErrorCode FDemSetFromOptions(FDem);
+PETSC_EXTERN PetscErrorCode FDemSetUp(FDem);
+PETSC_EXTERN PetscErrorCode FDemView(FDem, PetscViewer);
+PETSC_EXTERN PetscErrorCode FDemViewFromOptions(FDem, PetscObject, const char[]);
+
+/* Time stepping. FDemSetUpTS sets the RHS, the default scheme (TSFDEMCD,
+   central differences), a post-step (damage commit, energy accounting) and a
+   monitor (history, probes, fields, progress). A caller that replaces the
+   post-step must call FDemPostStep from its own. */
+#define TSFDEMCD "fdemcd"
+PETSC_EXTERN PetscErrorCode FDemSetUpTS(FDem, TS);
+PETSC_EXTERN PetscErrorCode FDemPostStep(TS);
+PETSC_EXTERN PetscErrorCode FDemCreateState(FDem, Vec *);
+PETSC_EXTERN PetscErrorCode FDemComputeRHS(FDem, PetscReal t, Vec U, Vec F);
+PETSC_EXTERN PetscErrorCode FDemComputeForces(FDem, PetscReal t, Vec U, Vec F);
+PETSC_EXTERN PetscErrorCode FDemSetExternalForce(FDem, FDemExternalForceFn, void *ctx);
+PETSC_EXTERN PetscErrorCode FDemGetCriticalTimeStep(FDem, PetscReal *);
+PETSC_EXTERN PetscErrorCode FDemGetLumpedMass(FDem, Vec *);
+
+/* Results */
+typedef struct {
+  PetscReal kinetic, elastic, joint_elastic, fracture_dissipated, damping_dissipated, external_work, contact, total;
+  PetscInt  broken_joints, damaged_joints;
+} FDemEnergies;
+PETSC_EXTERN PetscErrorCode FDemComputeEnergies(FDem, Vec U, FDemEnergies *);
+PETSC_EXTERN PetscErrorCode FDemGetProbe(FDem, const char name[], Vec U, PetscReal disp[], PetscReal vel[]);
+PETSC_EXTERN PetscErrorCode FDemGetNumElements(FDem, PetscInt *cells, PetscInt *joints);
+PETSC_EXTERN PetscErrorCode FDemWriteSummary(FDem, TS);
+
+#endif

@@ -1,0 +1,2 @@
+// fdem-bench: placeholder replaced below
+int main() { return 0; }

@@ -1,0 +1,49 @@
+// impact: FEM-DEM simulation of glass under hard-body impact, a thin driver
+// over the FDem library. Every parameter is a PETSc option; e.g.
+//   impact -options_file examples/bar-spall/bar-spall.opts
+//   impact -help   (lists every option with its default and unit)
+#include <fdem/fdem.h>
+
+static const char usage[] = "FEM-DEM simulation of glass breaking under hard-body impact.\n"
+                           "Give the model with -fdem_mesh and per-region options -fdem_<region>_<property>; time stepping with -ts_*.\n\n";
+
+int main(int argc, char **argv)
+{
+  FDem      fd;
+  TS        ts;
+  Vec       U;
+  PetscBool help;
+  PetscReal tmax;
+  PetscInt  maxsteps;
+
+  PetscCall(PetscInitialize(&argc, &argv, nullptr, usage));
+  PetscCall(PetscOptionsHasHelp(nullptr, &help));
+  PetscCall(FDemCreate(PETSC_COMM_WORLD, &fd));
+  PetscCall(FDemSetFromOptions(fd));
+  PetscCall(FDemSetUp(fd));
+  DM dm;
+  PetscCall(FDemGetDM(fd, &dm));
+  if (help && !dm) { // -help without a mesh: list the time-stepping options too, then stop
+    PetscCall(TSCreate(PETSC_COMM_WORLD, &ts));
+    PetscCall(TSSetFromOptions(ts));
+    PetscCall(TSDestroy(&ts));
+    PetscCall(FDemDestroy(&fd));
+    PetscCall(PetscFinalize());
+    return 0;
+  }
+  PetscCall(FDemView(fd, PETSC_VIEWER_STDOUT_WORLD));
+  PetscCall(TSCreate(PETSC_COMM_WORLD, &ts));
+  PetscCall(FDemSetUpTS(fd, ts));
+  PetscCall(TSSetFromOptions(ts));
+  PetscCall(TSGetMaxTime(ts, &tmax));
+  PetscCall(TSGetMaxSteps(ts, &maxsteps));
+  PetscCheck(tmax < PETSC_MAX_REAL || maxsteps < PETSC_MAX_INT, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "Give the end of the run: -ts_max_time <s> or -ts_max_steps <n>");
+  PetscCall(FDemCreateState(fd, &U));
+  PetscCall(TSSolve(ts, U));
+  PetscCall(FDemWriteSummary(fd, ts));
+  PetscCall(VecDestroy(&U));
+  PetscCall(TSDestroy(&ts));
+  PetscCall(FDemDestroy(&fd));
+  PetscCall(PetscFinalize());
+  return 0;
+}

@@ -1,0 +1,195 @@
+// Force loops: elements (owned cells) and joints (owned faces) over
+// contiguous arrays, calling the pointwise kernels. Forces go into the
+// displacement slots of a local vector; DMLocalToGlobal(ADD) then sums the
+// contributions to nodes of ghost cells into their owners (PETSC-NOTES "Parallel").
+#include "core/fdem_impl.hh"
+#include "kernels/joint_2d.hh"
+
+namespace fdem {
+
+using kernels::Mat;
+using kernels::NodeMat;
+constexpr int nen = kDim + 1;
+
+namespace {
+
+struct EnergyParts {
+  PetscReal elastic = 0, damping_power = 0, joint_elastic = 0, fracture = 0;
+  PetscInt  broken = 0, damaged = 0;
+};
+
+// Element loop. energy/damping power are accumulated only when asked.
+void element_loop(FDem fd, const PetscScalar *u, PetscScalar *f, EnergyParts *acc)
+{
+  const PetscInt *en = fd->elem_nodes.data();
+  const PetscReal *X = fd->node_X.data(), *Xinv = fd->elem_X0inv.data(), *V = fd->elem_volume.data();
+  const PetscInt *nu = fd->node_u.data(), *nv = fd->node_v.data(), *reg = fd->elem_region.data();
+  const fdem::Region *regions = fd->regions.data();
+  PetscReal dp = 0, W = 0;
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
+    NodeMat<kDim> x, v, fe = NodeMat<kDim>::Zero();
+    for (int k = 0; k < nen; ++k) {
+      const PetscInt n = en[nen * e + k];
+      for (int d = 0; d < kDim; ++d) {
+        x(d, k) = X[kDim * n + d] + u[nu[n] + d];
+        v(d, k) = u[nv[n] + d];
+      }
+    }
+    const Eigen::Map<const Mat<kDim>> X0inv(Xinv + kDim * kDim * e);
+    const kernels::ElementResult r = kernels::simplex_forces<kDim>(x, v, X0inv, V[e], regions[reg[e]].elastic, fe);
+    dp += r.damping_power;
+    W += r.strain_energy;
+    for (int k = 0; k < nen; ++k) {
+      const PetscInt n = en[nen * e + k];
+      for (int d = 0; d < kDim; ++d) f[nu[n] + d] += fe(d, k);
+    }
+  }
+  if (acc) { acc->elastic += W; acc->damping_power += dp; }
+}
+
+inline void gather_joint(FDem fd, const PetscScalar *u, PetscInt j, kernels::Vec2 x[4])
+{
+  const PetscInt *jn = &fd->joints.nodes[4 * j];
+  for (int i = 0; i < 4; ++i) {
+    const PetscInt n = jn[i];
+    x[i] = kernels::Vec2(fd->node_X[kDim * n] + u[fd->node_u[n]], fd->node_X[kDim * n + 1] + u[fd->node_u[n] + 1]);
+  }
+}
+
+void joint_loop(FDem fd, const PetscScalar *u, PetscScalar *f, EnergyParts *acc)
+{
+  const Joints &J = fd->joints;
+  const PetscInt nj = J.size();
+  for (PetscInt j = 0; j < nj; ++j) {
+    const PetscReal *D = &J.damage[2 * j];
+    if (D[0] >= 1.0 && D[1] >= 1.0) continue; // broken: contact only
+    kernels::Vec2 x[4], fj[4] = {kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero()};
+    gather_joint(fd, u, j, x);
+    const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
+    const kernels::Joint2DResult r = kernels::joint_forces_2d(x, J.area[j], D, m, J.scales[j], fj);
+    if (acc) acc->joint_elastic += r.energy;
+    const PetscInt *jn = &J.nodes[4 * j];
+    for (int i = 0; i < 4; ++i) {
+      f[fd->node_u[jn[i]]] += fj[i].x();
+      f[fd->node_u[jn[i]] + 1] += fj[i].y();
+    }
+  }
+}
+
+} // namespace
+
+PetscErrorCode AssembleForcesLocal(FDem fd, Vec Uloc, Vec Floc, PetscReal *damping_power)
+{
+  const PetscScalar *u;
+  PetscScalar       *f;
+  EnergyParts        acc;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecZeroEntries(Floc));
+  PetscCall(VecGetArrayRead(Uloc, &u));
+  PetscCall(VecGetArray(Floc, &f));
+  PetscCall(PetscLogEventBegin(EV_Element, 0, 0, 0, 0));
+  element_loop(fd, u, f, &acc);
+  PetscCall(PetscLogFlops(180.0 * fd->n_owned_cells));
+  PetscCall(PetscLogEventEnd(EV_Element, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(EV_Joint, 0, 0, 0, 0));
+  joint_loop(fd, u, f, nullptr);
+  PetscCall(PetscLogEventEnd(EV_Joint, 0, 0, 0, 0));
+  PetscCall(VecRestoreArray(Floc, &f));
+  PetscCall(VecRestoreArrayRead(Uloc, &u));
+  if (damping_power) *damping_power = acc.damping_power;
+  PetscFunctionReturn(0);
+}
+
+// After an accepted step: damage never decreases (METHOD Sec. 4).
+PetscErrorCode CommitDamage(FDem fd, Vec U)
+{
+  const PetscScalar *u;
+  Joints            &J = fd->joints;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
+  PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
+  PetscCall(VecGetArrayRead(fd->Uloc, &u));
+  const PetscInt nj = J.size();
+  for (PetscInt j = 0; j < nj; ++j) {
+    const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
+    if (!m.fracture()) continue;
+    PetscReal *D = &J.damage[2 * j];
+    if (D[0] >= 1.0 && D[1] >= 1.0) continue;
+    kernels::Vec2 x[4];
+    gather_joint(fd, u, j, x);
+    PetscReal trial[2];
+    kernels::joint_damage_2d(x, D, m, J.scales[j], trial);
+    D[0] = std::max(D[0], trial[0]);
+    D[1] = std::max(D[1], trial[1]);
+  }
+  PetscCall(VecRestoreArrayRead(fd->Uloc, &u));
+  PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// Energies of a state: sums over owned elements, owned joints and owned nodes.
+PetscErrorCode FDemComputeEnergiesImpl(FDem fd, Vec U, FDemEnergies *E)
+{
+  EnergyParts        acc;
+  const PetscScalar *u, *ug, *m;
+  MPI_Comm           comm = PetscObjectComm((PetscObject)fd);
+
+  PetscFunctionBeginUser;
+  PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
+  PetscCall(VecGetArrayRead(fd->Uloc, &u));
+  PetscCall(VecZeroEntries(fd->Floc));
+  PetscScalar *f;
+  PetscCall(VecGetArray(fd->Floc, &f));
+  element_loop(fd, u, f, &acc);
+  joint_loop(fd, u, f, &acc);
+  PetscCall(VecRestoreArray(fd->Floc, &f));
+  const Joints &J = fd->joints;
+  for (PetscInt j = 0; j < J.size(); ++j) {
+    const PetscReal *D = &J.damage[2 * j];
+    const kernels::CohesiveProperties &cm = fd->regions[J.region[j]].cohesive;
+    if (D[0] > 0 || D[1] > 0) {
+      acc.damaged++;
+      for (int i = 0; i < 2; ++i) acc.fracture += J.area[j] * kernels::joint_dissipated_energy(D[i], cm, J.scales[j]);
+    }
+    if (D[0] >= 1.0 && D[1] >= 1.0) acc.broken++;
+  }
+  PetscCall(VecRestoreArrayRead(fd->Uloc, &u));
+  // Kinetic energy and the work of gravity from the owned points of the global vector.
+  PetscReal kin = 0, grav = 0;
+  const PetscScalar *u0;
+  PetscCall(VecGetArrayRead(U, &ug));
+  PetscCall(VecGetArrayRead(fd->mass, &m));
+  PetscCall(VecGetArrayRead(fd->U_initial, &u0));
+  for (size_t p = 0; p < fd->gpoint_off.size(); ++p) {
+    const PetscInt o = fd->gpoint_off[p], n = fd->gpoint_n[p];
+    for (PetscInt i = 0; i < n; ++i) {
+      kin += 0.5 * m[o + i] * ug[o + n + i] * ug[o + n + i];
+      grav += m[o + i] * fd->gravity[i % kDim] * (ug[o + i] - u0[o + i]);
+    }
+  }
+  PetscCall(VecRestoreArrayRead(fd->U_initial, &u0));
+  PetscCall(VecRestoreArrayRead(fd->mass, &m));
+  PetscCall(VecRestoreArrayRead(U, &ug));
+  // Dissipation and external work are integrated per rank over its own elements and nodes.
+  PetscReal loc[6] = {kin, acc.elastic, acc.joint_elastic, acc.fracture, grav, fd->damping_dissipated}, glob[6];
+  PetscReal locw = fd->external_work, globw;
+  PetscCall(MPIU_Allreduce(loc, glob, 6, MPIU_REAL, MPIU_SUM, comm));
+  PetscCall(MPIU_Allreduce(&locw, &globw, 1, MPIU_REAL, MPIU_SUM, comm));
+  PetscInt cnt[2] = {acc.broken, acc.damaged}, gcnt[2];
+  PetscCall(MPIU_Allreduce(cnt, gcnt, 2, MPIU_INT, MPI_SUM, comm));
+  E->kinetic             = glob[0];
+  E->elastic             = glob[1];
+  E->joint_elastic       = glob[2];
+  E->fracture_dissipated = glob[3];
+  E->damping_dissipated  = glob[5];
+  E->external_work       = globw + glob[4];
+  E->contact             = 0;
+  E->total               = E->kinetic + E->elastic + E->joint_elastic + E->fracture_dissipated + E->damping_dissipated + E->contact - E->external_work;
+  E->broken_joints       = gcnt[0];
+  E->damaged_joints      = gcnt[1];
+  PetscFunctionReturn(0);
+}
+
+} // namespace fdem

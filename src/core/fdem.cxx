@@ -1,0 +1,434 @@
+// FDem object: package registration, create/destroy, options, set-up, view.
+#include "core/fdem_impl.hh"
+
+#include <cstring>
+
+PetscClassId FDEM_CLASSID = 0;
+
+namespace fdem {
+PetscLogEvent EV_SetUp, EV_Mesh, EV_Element, EV_Joint, EV_Commit, EV_Output, EV_Contact, EV_Detect, EV_RHS;
+PetscLogStage STAGE_SetUp, STAGE_Run;
+PetscErrorCode FDemComputeEnergiesImpl(FDem, Vec, FDemEnergies *);
+} // namespace fdem
+
+using namespace fdem;
+
+static PetscBool FDemPackageInitialized = PETSC_FALSE;
+
+static PetscErrorCode FDemFinalizePackage(void)
+{
+  PetscFunctionBeginUser;
+  FDemPackageInitialized = PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemInitializePackage(void)
+{
+  PetscFunctionBeginUser;
+  if (FDemPackageInitialized) PetscFunctionReturn(0);
+  FDemPackageInitialized = PETSC_TRUE;
+  PetscCall(PetscClassIdRegister("FEM-DEM model", &FDEM_CLASSID));
+  PetscCall(PetscLogEventRegister("FDemSetUp", FDEM_CLASSID, &EV_SetUp));
+  PetscCall(PetscLogEventRegister("FDemMesh", FDEM_CLASSID, &EV_Mesh));
+  PetscCall(PetscLogEventRegister("FDemRHS", FDEM_CLASSID, &EV_RHS));
+  PetscCall(PetscLogEventRegister("FDemElements", FDEM_CLASSID, &EV_Element));
+  PetscCall(PetscLogEventRegister("FDemJoints", FDEM_CLASSID, &EV_Joint));
+  PetscCall(PetscLogEventRegister("FDemDamageCommit", FDEM_CLASSID, &EV_Commit));
+  PetscCall(PetscLogEventRegister("FDemContact", FDEM_CLASSID, &EV_Contact));
+  PetscCall(PetscLogEventRegister("FDemDetection", FDEM_CLASSID, &EV_Detect));
+  PetscCall(PetscLogEventRegister("FDemOutput", FDEM_CLASSID, &EV_Output));
+  PetscCall(PetscLogStageRegister("FDem set-up", &STAGE_SetUp));
+  PetscCall(PetscLogStageRegister("FDem time loop", &STAGE_Run));
+  PetscCall(RegisterCentralDifference());
+  PetscCall(PetscRegisterFinalize(FDemFinalizePackage));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemCreate(MPI_Comm comm, FDem *out)
+{
+  FDem fd;
+  PetscFunctionBeginUser;
+  PetscValidPointer(out, 2);
+  PetscCall(FDemInitializePackage());
+  PetscCall(PetscHeaderCreate(fd, FDEM_CLASSID, "FDem", "FEM-DEM model", "FDem", comm, FDemDestroy, FDemView));
+  // PetscHeaderCreate allocates plain zeroed memory: construct the C++ members
+  // in place and put the PETSc header back (FDemDestroy runs the destructor).
+  const _p_PetscObject hdr = fd->hdr;
+  const _FDemOps       ops = fd->ops[0];
+  new (fd) _p_FDem();
+  fd->hdr = hdr;
+  fd->ops[0] = ops;
+  *out    = fd;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemDestroy(FDem *fd)
+{
+  PetscFunctionBeginUser;
+  if (!fd || !*fd) PetscFunctionReturn(0);
+  PetscValidHeaderSpecific(*fd, FDEM_CLASSID, 1);
+  if (--((PetscObject)(*fd))->refct > 0) {
+    *fd = nullptr;
+    PetscFunctionReturn(0);
+  }
+  PetscCall(OutputClose(*fd));
+  PetscCall(VecDestroy(&(*fd)->mass));
+  PetscCall(VecDestroy(&(*fd)->Uloc));
+  PetscCall(VecDestroy(&(*fd)->Floc));
+  PetscCall(VecDestroy(&(*fd)->Fglob));
+  PetscCall(VecDestroy(&(*fd)->U_initial));
+  PetscCall(VecDestroy(&(*fd)->Gwork));
+  PetscCall(DMDestroy(&(*fd)->dm));
+  (*fd)->~_p_FDem();
+  PetscCall(PetscHeaderDestroy(fd));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemSetOptionsPrefix(FDem fd, const char p[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectSetOptionsPrefix((PetscObject)fd, p));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemAppendOptionsPrefix(FDem fd, const char p[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectAppendOptionsPrefix((PetscObject)fd, p));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemGetOptionsPrefix(FDem fd, const char *p[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetOptionsPrefix((PetscObject)fd, p));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemSetMeshFile(FDem fd, const char file[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrncpy(fd->mesh_file, file, sizeof fd->mesh_file));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemSetDM(FDem fd, DM dm)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(!fd->setup_called, PetscObjectComm((PetscObject)fd), PETSC_ERR_ARG_WRONGSTATE, "FDemSetDM must come before FDemSetUp");
+  PetscCall(PetscObjectReference((PetscObject)dm));
+  PetscCall(DMDestroy(&fd->dm));
+  fd->dm = dm;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemGetDM(FDem fd, DM *dm)
+{
+  PetscFunctionBeginUser;
+  *dm = fd->dm;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemSetFromOptions(FDem fd)
+{
+  PetscBool set;
+  char     *names[32];
+  PetscInt  n = 32;
+  MPI_Comm  comm = PetscObjectComm((PetscObject)fd);
+
+  PetscFunctionBeginUser;
+  PetscValidHeaderSpecific(fd, FDEM_CLASSID, 1);
+  PetscObjectOptionsBegin((PetscObject)fd);
+  PetscCall(PetscOptionsString("-fdem_mesh", "Mesh: gmsh .geo (meshed at set-up) or .msh file", "FDemSetMeshFile", fd->mesh_file, fd->mesh_file, sizeof fd->mesh_file, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_mesh_size_factor", "Scale every mesh size of a .geo (gmsh Mesh.MeshSizeFactor) (-)", "FDemSetUp", fd->mesh_size_factor, &fd->mesh_size_factor, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_mesh_size_max", "Largest element size of a .geo, 0: as the file says (m)", "FDemSetUp", fd->mesh_size_max, &fd->mesh_size_max, nullptr));
+  PetscCheck(fd->mesh_size_factor > 0 && fd->mesh_size_max >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_mesh_size_factor must be > 0 and -fdem_mesh_size_max >= 0");
+  PetscCall(PetscOptionsBool("-fdem_plane_strain", "2D plane strain instead of plane stress", "FDemSetUp", fd->plane_strain, &fd->plane_strain, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_thickness", "Out-of-plane thickness t of the 2D model (m)", "FDemSetUp", fd->thickness, &fd->thickness, nullptr));
+  PetscCheck(fd->thickness > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_thickness %g must be positive (m)", (double)fd->thickness);
+  PetscInt ng = kDim;
+  PetscCall(PetscOptionsRealArray("-fdem_gravity", "Gravity acceleration gx,gy (m/s^2)", "FDemSetUp", fd->gravity, &ng, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_softening_a", "Default softening curve a of z(D) for every region (-)", "FDemSetUp", fd->softening.a, &fd->softening.a, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_softening_b", "Default softening curve b of z(D) (-)", "FDemSetUp", fd->softening.b, &fd->softening.b, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_softening_c", "Default softening curve c of z(D) (-)", "FDemSetUp", fd->softening.c, &fd->softening.c, nullptr));
+  PetscCall(PetscOptionsBool("-fdem_allow_unstable_dt", "Run even if -ts_dt exceeds the estimated critical time step (warns instead)", "FDemSetUpTS", fd->allow_unstable_dt, &fd->allow_unstable_dt, nullptr));
+  PetscCall(PetscOptionsString("-fdem_output_dir", "Directory for history.csv, probes.csv, fields.h5/.xdmf", "FDemSetUp", fd->output_dir, fd->output_dir, sizeof fd->output_dir, nullptr));
+  PetscCall(PetscOptionsInt("-fdem_history_interval", "Steps between rows of history.csv and probes.csv", "FDemSetUpTS", fd->history_interval, &fd->history_interval, nullptr));
+  PetscCall(PetscOptionsInt("-fdem_progress_interval", "Steps between progress lines (0: none)", "FDemSetUpTS", fd->progress_interval, &fd->progress_interval, nullptr));
+  PetscCheck(fd->history_interval > 0 && fd->progress_interval >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_history_interval must be > 0, -fdem_progress_interval >= 0");
+  PetscCall(PetscOptionsReal("-fdem_output_interval", "Time between field outputs to fields.h5, 0: first and last step only (s)", "FDemSetUpTS", fd->output_interval, &fd->output_interval, nullptr));
+  PetscReal times[64];
+  PetscInt  nt = 64;
+  PetscCall(PetscOptionsRealArray("-fdem_output_times", "Times of field outputs t1,t2,... (s), besides -fdem_output_interval", "FDemSetUpTS", times, &nt, &set));
+  if (set) fd->output_times.assign(times, times + nt);
+  PetscCall(PetscOptionsBool("-fdem_write_fields", "Write fields.h5 (off: CSV files only)", "FDemSetUpTS", fd->write_fields, &fd->write_fields, nullptr));
+  PetscCall(PetscOptionsStringArray("-fdem_probes", "Names of probe points; each needs -fdem_probe_<name> x,y", "FDemSetUp", names, &n, &set));
+  if (set) {
+    fd->probes.clear();
+    for (PetscInt i = 0; i < n; ++i) {
+      Probe p;
+      p.name = names[i];
+      char opt[256];
+      PetscInt nx = kDim;
+      PetscCall(PetscSNPrintf(opt, sizeof opt, "-fdem_probe_%s", names[i]));
+      PetscCall(PetscOptionsRealArray(opt, "Reference position x,y of the probe (m)", "FDemSetUp", p.X, &nx, &set));
+      PetscCheck(set && nx == kDim, comm, PETSC_ERR_USER_INPUT, "Probe '%s' (in -fdem_probes) needs %s x,y", names[i], opt);
+      fd->probes.push_back(p);
+      PetscCall(PetscFree(names[i]));
+    }
+  }
+  PetscOptionsEnd();
+  PetscFunctionReturn(0);
+}
+
+namespace {
+
+// Lumped mass (METHOD Sec. 2): rho V/(d+1) per node of every owned element,
+// summed over ranks into the global vector (a shared vertex gets all its cells).
+PetscErrorCode compute_mass(FDem fd)
+{
+  Vec          ml;
+  PetscScalar *m;
+  PetscFunctionBeginUser;
+  PetscCall(DMCreateGlobalVector(fd->dm, &fd->mass));
+  PetscCall(DMGetLocalVector(fd->dm, &ml));
+  PetscCall(VecZeroEntries(ml));
+  PetscCall(VecGetArray(ml, &m));
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
+    const PetscReal me = fd->regions[fd->elem_region[e]].density * fd->elem_volume[e] / (kDim + 1);
+    for (int k = 0; k <= kDim; ++k) {
+      const PetscInt n = fd->elem_nodes[(kDim + 1) * e + k];
+      for (int d = 0; d < kDim; ++d) {
+        m[fd->node_u[n] + d] += me;
+        m[fd->node_v[n] + d] += me;
+      }
+    }
+  }
+  PetscCall(VecRestoreArray(ml, &m));
+  PetscCall(VecZeroEntries(fd->mass));
+  PetscCall(DMLocalToGlobal(fd->dm, ml, ADD_VALUES, fd->mass));
+  PetscCall(DMRestoreLocalVector(fd->dm, &ml));
+  PetscCall(PetscObjectSetName((PetscObject)fd->mass, "lumped_mass"));
+  PetscFunctionReturn(0);
+}
+
+// Critical step (METHOD Sec. 2): per element omega^2 = (2 c/h)^2 (h the smallest
+// altitude, so dt = h/c alone) plus, at its stiffest node, the joint springs
+// k = (p/h_j) * area pulling on that node: sum k (1/m_i + 1/m_j) (Gershgorin).
+PetscErrorCode compute_critical_time_step(FDem fd)
+{
+  Vec                ml;
+  const PetscScalar *m;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(fd->dm, &ml));
+  PetscCall(DMGlobalToLocal(fd->dm, fd->mass, INSERT_VALUES, ml));
+  PetscCall(VecGetArrayRead(ml, &m));
+  const PetscInt     nn = (PetscInt)fd->node_u.size();
+  std::vector<PetscReal> omega2_joint(nn, 0.0);
+  const Joints &J = fd->joints;
+  for (PetscInt j = 0; j < J.size(); ++j) {
+    const PetscReal k = J.scales[j].stiffness * J.area[j];
+    for (int i = 0; i < 2; ++i) {
+      const PetscInt a = J.nodes[4 * j + i], b = J.nodes[4 * j + 2 + i];
+      const PetscReal w = k * (1.0 / m[fd->node_u[a]] + 1.0 / m[fd->node_u[b]]);
+      omega2_joint[a] += w;
+      omega2_joint[b] += w;
+    }
+  }
+  // A ghost node's springs are computed by the neighbour rank; the element
+  // bound below uses owned elements only, whose nodes all have their joints here
+  // except those across a rank boundary: sum them through the state layout.
+  Vec wl, wg;
+  PetscScalar *wa;
+  PetscCall(DMGetLocalVector(fd->dm, &wl));
+  PetscCall(DMGetGlobalVector(fd->dm, &wg));
+  PetscCall(VecZeroEntries(wl));
+  PetscCall(VecGetArray(wl, &wa));
+  for (PetscInt n = 0; n < nn; ++n) wa[fd->node_u[n]] = omega2_joint[n];
+  PetscCall(VecRestoreArray(wl, &wa));
+  PetscCall(VecZeroEntries(wg));
+  PetscCall(DMLocalToGlobal(fd->dm, wl, ADD_VALUES, wg));
+  PetscCall(DMGlobalToLocal(fd->dm, wg, INSERT_VALUES, wl));
+  const PetscScalar *wr;
+  PetscCall(VecGetArrayRead(wl, &wr));
+  PetscReal dt = PETSC_MAX_REAL, dte = PETSC_MAX_REAL, dtj = PETSC_MAX_REAL;
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
+    kernels::NodeMat<kDim> X;
+    PetscReal wj = 0;
+    for (int k = 0; k <= kDim; ++k) {
+      const PetscInt n = fd->elem_nodes[(kDim + 1) * e + k];
+      for (int d = 0; d < kDim; ++d) X(d, k) = fd->node_X[kDim * n + d];
+      wj = std::max(wj, (PetscReal)wr[fd->node_u[n]]);
+    }
+    const Region &r   = fd->regions[fd->elem_region[e]];
+    const PetscReal c = kernels::p_wave_speed(r.elastic, r.density);
+    const PetscReal h = kernels::smallest_altitude<kDim>(X);
+    const PetscReal we = 4.0 * c * c / (h * h);
+    dte = std::min(dte, h / c);
+    if (wj > 0) dtj = std::min(dtj, 2.0 / std::sqrt(wj));
+    dt = std::min(dt, 2.0 / std::sqrt(we + wj));
+  }
+  PetscCall(VecRestoreArrayRead(wl, &wr));
+  PetscCall(DMRestoreLocalVector(fd->dm, &wl));
+  PetscCall(DMRestoreGlobalVector(fd->dm, &wg));
+  PetscCall(VecRestoreArrayRead(ml, &m));
+  PetscCall(DMRestoreLocalVector(fd->dm, &ml));
+  PetscReal loc[3] = {dt, dte, dtj}, glob[3];
+  PetscCall(MPIU_Allreduce(loc, glob, 3, MPIU_REAL, MPIU_MIN, PetscObjectComm((PetscObject)fd)));
+  fd->critical_dt         = glob[0];
+  fd->critical_dt_element = glob[1];
+  fd->critical_dt_joint   = glob[2];
+  PetscFunctionReturn(0);
+}
+
+// Every fdem_ option given must have been read: a misspelt property or an
+// unknown region name is an error, not silently ignored.
+PetscErrorCode check_unused_options(FDem fd)
+{
+  PetscInt    N;
+  char      **names, **values;
+  const char *prefix;
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetOptionsPrefix((PetscObject)fd, &prefix));
+  std::string want = std::string(prefix ? prefix : "") + "fdem_";
+  PetscCall(PetscOptionsLeftGet(((PetscObject)fd)->options, &N, &names, &values));
+  std::string bad;
+  for (PetscInt i = 0; i < N; ++i)
+    if (!strncmp(names[i], want.c_str(), want.size())) bad += std::string(" -") + names[i];
+  PetscCall(PetscOptionsLeftRestore(((PetscObject)fd)->options, &N, &names, &values));
+  if (!bad.empty()) {
+    std::string known;
+    for (auto &r : fd->regions) known += " " + r.name;
+    for (auto &b : fd->boundaries) known += " " + b.name;
+    SETERRQ(comm, PETSC_ERR_USER_INPUT, "Unknown option(s)%s: no such option, or no region/boundary of that name in %s (physical names:%s); see -help", bad.c_str(),
+            fd->mesh_file, known.c_str());
+  }
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
+PetscErrorCode FDemSetUp(FDem fd)
+{
+  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+  std::vector<std::pair<int, std::string>> cells, faces;
+  PetscBool help;
+
+  PetscFunctionBeginUser;
+  PetscValidHeaderSpecific(fd, FDEM_CLASSID, 1);
+  if (fd->setup_called) PetscFunctionReturn(0);
+  PetscCall(PetscOptionsHasHelp(((PetscObject)fd)->options, &help));
+  PetscCall(PetscLogStagePush(STAGE_SetUp));
+  PetscCall(PetscLogEventBegin(EV_SetUp, 0, 0, 0, 0));
+  if (!fd->dm) {
+    if (help && !fd->mesh_file[0]) {
+      // -help without a mesh: list the per-region options with a generic name.
+      PetscObjectOptionsBegin((PetscObject)fd);
+      PetscCall(SetRegionsFromOptions(fd, PetscOptionsObject, cells, faces));
+      PetscOptionsEnd();
+      PetscCall(PetscLogEventEnd(EV_SetUp, 0, 0, 0, 0));
+      PetscCall(PetscLogStagePop());
+      PetscFunctionReturn(0);
+    }
+    PetscCall(LoadMesh(fd, &fd->dm, &cells, &faces));
+  } else {
+    SETERRQ(comm, PETSC_ERR_SUP, "FDemSetDM: give the mesh as a file (-fdem_mesh); a DM without gmsh names is not supported yet");
+  }
+  PetscObjectOptionsBegin((PetscObject)fd);
+  PetscOptionsHeadBegin(PetscOptionsObject, "Regions and boundaries of the mesh:");
+  PetscCall(SetRegionsFromOptions(fd, PetscOptionsObject, cells, faces));
+  PetscOptionsEnd();
+  PetscCall(BuildDiscretisation(fd));
+  PetscCall(compute_mass(fd));
+  PetscCall(compute_critical_time_step(fd));
+  PetscCall(LocateProbes(fd));
+  PetscCall(check_unused_options(fd));
+  fd->setup_called = PETSC_TRUE;
+  PetscCall(PetscLogEventEnd(EV_SetUp, 0, 0, 0, 0));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemView(FDem fd, PetscViewer viewer)
+{
+  PetscBool ascii;
+  PetscFunctionBeginUser;
+  if (!viewer) PetscCall(PetscViewerASCIIGetStdout(PetscObjectComm((PetscObject)fd), &viewer));
+  PetscCall(PetscObjectTypeCompare((PetscObject)viewer, PETSCVIEWERASCII, &ascii));
+  if (!ascii) PetscFunctionReturn(0);
+  const char *prefix;
+  PetscCall(PetscObjectGetOptionsPrefix((PetscObject)fd, &prefix));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "FDem (FEM-DEM model)%s%s:\n", prefix ? ", options prefix " : "", prefix ? prefix : ""));
+  PetscCall(PetscViewerASCIIPushTab(viewer));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "mesh %s: %" PetscInt_FMT " elements, %" PetscInt_FMT " joints, %s, thickness %g m\n", fd->mesh_file,
+                                   fd->n_cells_global, fd->n_joints_global, fd->plane_strain ? "plane strain" : "plane stress", (double)fd->thickness));
+  for (auto &r : fd->regions) {
+    PetscCall(PetscViewerASCIIPrintf(viewer, "region %s: %s%s, rho %g kg/m^3, E %g Pa, nu %g", r.name.c_str(),
+                                     r.discretisation == Discretisation::fdem ? "FEM-DEM" : "shared-node FEM", r.fixed ? " (fixed)" : "", (double)r.density,
+                                     (double)r.youngs_modulus, (double)r.poisson_ratio));
+    if (r.viscosity > 0) PetscCall(PetscViewerASCIIPrintf(viewer, ", eta %g Pa s", (double)r.viscosity));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "\n"));
+    const kernels::CohesiveProperties &c = r.cohesive;
+    if (r.discretisation == Discretisation::fdem) {
+      if (c.fracture())
+        PetscCall(PetscViewerASCIIPrintf(viewer, "  joints: ft %g Pa, Gf %g J/m^2, fs %g Pa, penalty %g Pa, z(a=%g,b=%g,c=%g) integral %.6f, delta_c - delta_p %.4g m\n",
+                                         (double)c.tensile_strength, (double)c.fracture_energy, (double)c.shear_strength, (double)c.penalty, (double)c.curve.a,
+                                         (double)c.curve.b, (double)c.curve.c, (double)c.z_integral, (double)c.softening_length()));
+      else PetscCall(PetscViewerASCIIPrintf(viewer, "  joints: unbreakable elastic glue, penalty %g Pa\n", (double)c.penalty));
+    }
+  }
+  for (auto &b : fd->boundaries) {
+    if (b.kind == BoundaryKind::clamped) PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: clamped\n", b.name.c_str()));
+    if (b.kind == BoundaryKind::velocity) PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: velocity (%g, %g) m/s\n", b.name.c_str(), (double)b.velocity[0], (double)b.velocity[1]));
+  }
+  PetscCall(PetscViewerASCIIPrintf(viewer, "critical time step %.4e s (elements alone %.4e s, joints alone %.4e s)\n", (double)fd->critical_dt,
+                                   (double)fd->critical_dt_element, (double)fd->critical_dt_joint));
+  PetscCall(PetscViewerASCIIPopTab(viewer));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemViewFromOptions(FDem fd, PetscObject obj, const char name[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectViewFromOptions((PetscObject)fd, obj, name));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemGetCriticalTimeStep(FDem fd, PetscReal *dt)
+{
+  PetscFunctionBeginUser;
+  *dt = fd->critical_dt;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemGetLumpedMass(FDem fd, Vec *m)
+{
+  PetscFunctionBeginUser;
+  *m = fd->mass;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemGetNumElements(FDem fd, PetscInt *cells, PetscInt *joints)
+{
+  PetscFunctionBeginUser;
+  if (cells) *cells = fd->n_cells_global;
+  if (joints) *joints = fd->n_joints_global;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemComputeEnergies(FDem fd, Vec U, FDemEnergies *E)
+{
+  PetscFunctionBeginUser;
+  PetscCall(FDemComputeEnergiesImpl(fd, U, E));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemSetExternalForce(FDem fd, FDemExternalForceFn fn, void *ctx)
+{
+  PetscFunctionBeginUser;
+  fd->external_force = fn;
+  fd->external_ctx   = ctx;
+  PetscFunctionReturn(0);
+}

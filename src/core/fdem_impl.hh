@@ -1,0 +1,156 @@
+// Internal representation of the FDem object. Only library sources include it.
+#pragma once
+#include <fdem/fdem.h>
+#include <petsc/private/petscimpl.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "kernels/cohesive_law.hh"
+#include "kernels/elastic_simplex.hh"
+
+namespace fdem {
+
+constexpr int kDim = 2; // the assembly is written for simplices of dimension kDim
+
+enum class Discretisation { fdem, fem };
+
+// One material region: a gmsh physical surface (2D) or volume (3D).
+struct Region {
+  std::string name;
+  PetscInt    tag = -1;               // gmsh physical tag ("Cell Sets" value)
+  PetscReal   density = 0, youngs_modulus = 0, poisson_ratio = 0, viscosity = 0;
+  Discretisation discretisation = Discretisation::fdem;
+  bool        fixed = false;         // support body held at rest
+  PetscReal   initial_velocity[3] = {0, 0, 0};
+  PetscReal   initial_velocity_gradient[9] = {0}; // v = v0 + G X, row-major kDim x kDim
+  // Optional first clamped-beam mode velocity profile: v_y = amp * phi1((x-x0)/(x1-x0)).
+  PetscReal   mode_profile[3] = {0, 0, 0};
+  bool        has_mode_profile = false;
+  kernels::ElasticConstants  elastic;
+  kernels::CohesiveProperties cohesive;
+};
+
+enum class BoundaryKind { none, clamped, velocity };
+
+// A boundary set: a gmsh physical curve (2D) or surface (3D).
+struct Boundary {
+  std::string  name;
+  PetscInt     tag = -1; // "Face Sets" value
+  BoundaryKind kind = BoundaryKind::none;
+  PetscReal    velocity[3] = {0, 0, 0};
+};
+
+struct Probe {
+  std::string name;
+  PetscReal   X[3] = {0, 0, 0};
+  PetscInt    element = -1;      // local element holding the probe on the rank that evaluates it, else -1
+  PetscReal   bary[kDim + 1] = {};
+};
+
+// Joint data, structure of arrays over the joints this rank computes (owned faces).
+struct Joints {
+  std::vector<PetscInt>  nodes;      // 4 per joint: A0 A1 B0 B1 (local node indices)
+  std::vector<PetscInt>  cells;      // 2 per joint: local element indices of A and B
+  std::vector<PetscInt>  region;     // region index
+  std::vector<PetscReal> area;       // L0 * thickness / 2: weight of each end point
+  std::vector<kernels::JointScales> scales;
+  std::vector<PetscReal> damage;     // committed damage, 2 per joint
+  PetscInt size() const { return (PetscInt)region.size(); }
+};
+
+} // namespace fdem
+
+struct _FDemOps {
+  int dummy;
+};
+
+struct _p_FDem {
+  PETSCHEADER(struct _FDemOps);
+  // ---- options ----
+  char      mesh_file[PETSC_MAX_PATH_LEN] = "";
+  char      output_dir[PETSC_MAX_PATH_LEN] = "output";
+  PetscReal mesh_size_factor = 1.0, mesh_size_max = 0.0;
+  PetscBool plane_strain = PETSC_FALSE;
+  PetscReal thickness = 1.0;
+  PetscReal gravity[3] = {0, 0, 0};
+  PetscBool allow_unstable_dt = PETSC_FALSE;
+  PetscReal dt_safety = 1.0;
+  PetscInt  history_interval = 100, progress_interval = 1000;
+  PetscReal output_interval = 0.0; // s; 0: no field output except at the end
+  std::vector<PetscReal> output_times;
+  PetscBool write_fields = PETSC_TRUE;
+  fdem::kernels::SofteningCurve softening;
+  std::vector<fdem::Region>   regions;
+  std::vector<fdem::Boundary> boundaries;
+  std::vector<fdem::Probe>    probes;
+  // ---- mesh (after set-up) ----
+  DM        dm = nullptr;            // distributed DMPlex with the state section
+  PetscBool setup_called = PETSC_FALSE;
+  PetscInt  n_cells = 0, n_owned_cells = 0, n_joints_global = 0, n_cells_global = 0;
+  // Nodes: every local node (cell node of a fracturing region or shared vertex).
+  std::vector<PetscInt>  node_u;     // local-vector offset of the node's displacement
+  std::vector<PetscInt>  node_v;     // ... of its velocity
+  std::vector<PetscReal> node_X;     // reference coordinates, kDim per node
+  // Elements (all local cells; owned ones first, n_owned_cells of them).
+  std::vector<PetscInt>  elem_nodes; // kDim+1 per element
+  std::vector<PetscReal> elem_X0inv; // kDim*kDim per element (column major)
+  std::vector<PetscReal> elem_volume;
+  std::vector<PetscInt>  elem_region;
+  std::vector<PetscInt>  elem_point; // DMPlex cell point
+  std::vector<PetscReal> elem_key;   // reference centroid: partition-independent identity
+  fdem::Joints joints;
+  // Owned points of the global vector: offset (into the local part of the global vector) and dofs per field.
+  std::vector<PetscInt>  gpoint_off, gpoint_n;
+  std::vector<char>      gdof_constrained; // per global (local part) displacement dof
+  Vec       mass = nullptr;          // lumped mass, global layout (both slots)
+  Vec       Uloc = nullptr, Floc = nullptr, Fglob = nullptr;
+  PetscReal critical_dt = 0, critical_dt_element = 0, critical_dt_joint = 0;
+  // ---- host forces ----
+  FDemExternalForceFn external_force = nullptr;
+  void     *external_ctx = nullptr;
+  // ---- accounting of the last RHS evaluation and of accepted steps ----
+  PetscReal last_damping_power = 0, last_external_power = 0;
+  PetscReal prev_damping_power = 0, prev_external_power = 0;
+  PetscBool have_prev_power = PETSC_FALSE, has_damping = PETSC_FALSE, has_power = PETSC_FALSE, warned_dt = PETSC_FALSE;
+  Vec       Gwork = nullptr;
+  PetscReal damping_dissipated = 0, external_work = 0;
+  Vec       U_initial = nullptr;     // for the work of gravity
+  // ---- output/monitor state ----
+  FILE     *history = nullptr, *probes_csv = nullptr;
+  PetscInt  next_output_index = 0;
+  PetscReal next_output_time = 0;
+  PetscInt  output_count = 0;
+  PetscLogDouble wall_start = 0;
+  PetscInt  steps_done = 0;
+  std::string xdmf_cells, xdmf_joints; // accumulated XDMF grid entries
+  PetscViewer h5 = nullptr;
+  PetscInt  cell_offset = 0;           // first global output cell of this rank
+};
+
+namespace fdem {
+// Log events, registered by FDemInitializePackage.
+extern PetscLogEvent EV_SetUp, EV_Mesh, EV_Element, EV_Joint, EV_Commit, EV_Output, EV_Contact, EV_Detect, EV_RHS;
+extern PetscLogStage STAGE_SetUp, STAGE_Run;
+
+// Modules (one file each).
+PetscErrorCode LoadMesh(FDem, DM *serial, std::vector<std::pair<int, std::string>> *cell_names,
+                        std::vector<std::pair<int, std::string>> *face_names);
+PetscErrorCode SetRegionsFromOptions(FDem, PetscOptionItems *, const std::vector<std::pair<int, std::string>> &cells,
+                                     const std::vector<std::pair<int, std::string>> &faces);
+PetscErrorCode BuildDiscretisation(FDem);
+PetscErrorCode ComputeMass(FDem);
+PetscErrorCode ComputeCriticalTimeStep(FDem);
+PetscErrorCode AssembleForcesLocal(FDem, Vec Uloc, Vec Floc, PetscReal *damping_power);
+PetscErrorCode CommitDamage(FDem, Vec U);
+PetscErrorCode LocateProbes(FDem);
+PetscErrorCode ProbeValues(FDem, const Probe &, const PetscScalar *ulocal, PetscReal disp[], PetscReal vel[]);
+PetscErrorCode OutputOpen(FDem);
+PetscErrorCode OutputClose(FDem);
+PetscErrorCode OutputMonitor(TS, PetscInt, PetscReal, Vec, void *);
+PetscErrorCode WriteFields(FDem, PetscInt step, PetscReal t, Vec U);
+PetscErrorCode CloseFields(FDem);
+PetscErrorCode RegisterCentralDifference();
+} // namespace fdem

@@ -1,0 +1,158 @@
+// Pointwise joint (cohesive) law of METHOD.md Sec. 4 (paper Eqs. 6-7).
+//   sigma = 2 (delta/delta_p) ft                     delta < 0
+//   sigma = [2 r - r^2] ft, r = delta/delta_p          0 <= delta <= delta_p
+//   sigma = z(D) ft, D = (delta-delta_p)/(delta_c-delta_p)   softening
+// Irreversibility (a project decision, docs/DECISIONS.md): with committed
+// damage D the joint unloads and reloads on the pre-peak shape scaled to the
+// current envelope point (delta_e, z(D) ft):
+//   sigma = z(D) ft g(delta/delta_e),  g(r) = 2r - r^2,  delta_e = delta_p + D (delta_c - delta_p)
+// which is continuous with the pre-peak branch at D = 0 and never exceeds
+// z(D) ft, so a damaged joint never regains strength.
+#pragma once
+#include <algorithm>
+#include <cmath>
+
+namespace fdem::kernels {
+
+// Munjiza's softening curve parameters (paper Eq. 7).
+struct SofteningCurve {
+  double a = 1.2, b = 1.0, c = 1.0;
+};
+
+// z(D) = [1 - (a+b-1)/(a+b) exp(D (a + c b)/((a+b)(1-a-b)))] [a (1-D) + b (1-D)^c]
+inline double softening_z(double D, const SofteningCurve &s)
+{
+  const double ab = s.a + s.b;
+  const double e  = std::exp(D * (s.a + s.c * s.b) / (ab * (1.0 - ab)));
+  return (1.0 - (ab - 1.0) / ab * e) * (s.a * (1.0 - D) + s.b * std::pow(1.0 - D, s.c));
+}
+
+// Gauss-Legendre rule of 20 points on [0,1]-mapped intervals; z is smooth.
+inline double gauss_integral_z(double D0, double D1, const SofteningCurve &s)
+{
+  static const double xg[10] = {0.0765265211334973, 0.2277858511416451, 0.3737060887154195, 0.5108670019508271, 0.6360536807265150,
+                                0.7463319064601508, 0.8391169718222188, 0.9122344282513259, 0.9639719272779138, 0.9931285991850949};
+  static const double wg[10] = {0.1527533871307258, 0.1491729864726037, 0.1420961093183820, 0.1316886384491766, 0.1181945319615184,
+                                0.1019301198172404, 0.0832767415767048, 0.0626720483341091, 0.0406014298003869, 0.0176140071391521};
+  const double m = 0.5 * (D0 + D1), h = 0.5 * (D1 - D0);
+  double sum = 0;
+  for (int i = 0; i < 10; ++i) sum += wg[i] * (softening_z(m - h * xg[i], s) + softening_z(m + h * xg[i], s));
+  return sum * h;
+}
+
+// integral_0^D z(D') dD' (composite rule: 8 panels of 20 points, exact to round-off for these curves).
+inline double softening_integral(double D, const SofteningCurve &s)
+{
+  double sum = 0;
+  const int n = 8;
+  for (int i = 0; i < n; ++i) sum += gauss_integral_z(D * i / n, D * (i + 1) / n, s);
+  return sum;
+}
+
+// Material data of a joint family (one fracturing region).
+struct CohesiveProperties {
+  double tensile_strength = 0; // ft (Pa)
+  double shear_strength   = 0; // fs (Pa); 0: shear is an elastic penalty
+  double fracture_energy  = 0; // Gf (J/m^2)
+  double penalty          = 0; // p (Pa): initial stiffness per unit area is p/h
+  SofteningCurve curve;
+  double z_integral = 1; // integral_0^1 z dD for `curve`
+  bool   fracture() const { return tensile_strength > 0 && fracture_energy > 0; }
+  // delta_c - delta_p such that ft (delta_c - delta_p) int z = Gf (METHOD Sec. 4).
+  double softening_length() const { return fracture_energy / (tensile_strength * z_integral); }
+};
+
+// Opening scales of one joint of size h (its initial length): delta_p = 2 h ft / p.
+struct JointScales {
+  double stiffness = 0;           // p/h: initial normal and tangential stiffness per unit area
+  double delta_p = 0, delta_c = 0; // normal opening at peak and at rupture
+  double slip_p = 0, slip_c = 0;   // tangential analogues (used only when fs > 0)
+};
+
+inline JointScales joint_scales(const CohesiveProperties &m, double h)
+{
+  JointScales j;
+  j.stiffness = m.penalty / h;
+  if (m.fracture()) {
+    j.delta_p = 2.0 * h * m.tensile_strength / m.penalty;
+    j.delta_c = j.delta_p + m.softening_length();
+    if (m.shear_strength > 0) {
+      j.slip_p = 2.0 * h * m.shear_strength / m.penalty;
+      j.slip_c = j.slip_p + m.fracture_energy / (m.shear_strength * m.z_integral);
+    }
+  }
+  return j;
+}
+
+struct JointTraction {
+  double normal  = 0; // sigma (Pa), positive in tension
+  double shear   = 0; // tau (Pa), along +slip
+  double damage  = 0; // trial damage D >= committed damage
+  double energy  = 0; // recoverable energy per unit area at this state
+};
+
+// g(r) = 2r - r^2 and its integral r^2 - r^3/3: shape of loading below the envelope.
+inline double bond_shape(double r) { return r * (2.0 - r); }
+inline double bond_shape_energy(double r) { return r * r * (1.0 - r / 3.0); }
+
+// Traction of one joint integration point for opening delta and slip s,
+// given the committed damage (from accepted steps only).
+inline JointTraction joint_traction(double delta, double slip, double committed_damage, const CohesiveProperties &m, const JointScales &j)
+{
+  JointTraction t;
+  if (!m.fracture()) { // unbreakable elastic glue
+    t.normal = j.stiffness * delta;
+    t.shear  = j.stiffness * slip;
+    t.energy = 0.5 * j.stiffness * (delta * delta + slip * slip);
+    return t;
+  }
+  if (committed_damage >= 1.0) { t.damage = 1.0; return t; } // broken: contact only
+  const double soft_n = j.delta_c - j.delta_p;
+  const double Dn     = delta > j.delta_p ? (delta - j.delta_p) / soft_n : 0.0;
+  double       Ds     = 0.0;
+  if (m.shear_strength > 0 && std::abs(slip) > j.slip_p) Ds = (std::abs(slip) - j.slip_p) / (j.slip_c - j.slip_p);
+  // Mixed mode as in Y: D = sqrt(Dn^2 + Ds^2), never below the committed value.
+  double D = Ds > 0 ? std::sqrt(Dn * Dn + Ds * Ds) : Dn;
+  D        = std::min(1.0, std::max(D, committed_damage));
+  t.damage = D;
+  if (D >= 1.0) return t;
+  const double zD = softening_z(D, m.curve);
+  if (delta < 0) {
+    t.normal = 2.0 * m.tensile_strength * delta / j.delta_p; // compressive penalty
+    t.energy = m.tensile_strength * delta * delta / j.delta_p;
+  } else {
+    const double de   = j.delta_p + D * soft_n; // envelope opening for damage D (>= delta)
+    const double se   = zD * m.tensile_strength;
+    const double r    = std::min(1.0, delta / de);
+    t.normal = se * bond_shape(r);
+    t.energy = se * de * bond_shape_energy(r);
+  }
+  if (m.shear_strength > 0) {
+    const double se = j.slip_p + D * (j.slip_c - j.slip_p);
+    const double te = zD * m.shear_strength;
+    const double r  = std::min(1.0, std::abs(slip) / se);
+    t.shear = std::copysign(te * bond_shape(r), slip);
+    t.energy += te * se * bond_shape_energy(r);
+  } else {
+    t.shear = j.stiffness * slip; // elastic until the joint breaks in tension
+    t.energy += 0.5 * j.stiffness * slip * slip;
+  }
+  return t;
+}
+
+// Energy per unit area dissipated by a Mode-I joint point with committed damage D:
+// work along the envelope up to delta_e minus what the unloading path returns,
+//   G(D) = 2/3 ft delta_p + ft (delta_c - delta_p) int_0^D z - 2/3 z(D) ft delta_e.
+// G(0) = 0 and G(1) = Gf + 2/3 ft delta_p: the pre-peak energy of a broken joint is
+// dissipated too (it vanishes as p grows; docs/DECISIONS.md).
+inline double joint_dissipated_energy(double D, const CohesiveProperties &m, const JointScales &j)
+{
+  if (!m.fracture() || D <= 0) return 0.0;
+  D                  = std::min(D, 1.0);
+  const double ft    = m.tensile_strength;
+  const double soft  = j.delta_c - j.delta_p;
+  const double de    = j.delta_p + D * soft;
+  return 2.0 / 3.0 * ft * j.delta_p + ft * soft * softening_integral(D, m.curve) - 2.0 / 3.0 * softening_z(D, m.curve) * ft * de;
+}
+
+} // namespace fdem::kernels

@@ -1,0 +1,162 @@
+// Per-region materials and per-boundary conditions from the options database.
+// Region and boundary names are the gmsh physical names of the mesh; every
+// option is -fdem_<name>_<property>. Called inside FDemSetUp's options block,
+// so -help lists the options of the regions of the mesh at hand.
+#include "core/fdem_impl.hh"
+
+#include <cstring>
+
+namespace fdem {
+
+namespace {
+
+PetscErrorCode region_options(FDem fd, PetscOptionItems *PetscOptionsObject, Region &r, bool help_only)
+{
+  char opt[256], disc[16] = "fdem";
+  PetscBool set;
+  const char *n = r.name.c_str();
+  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+
+  PetscFunctionBeginUser;
+  auto name = [&](const char *prop) { PetscCallAbort(comm, PetscSNPrintf(opt, sizeof opt, "-fdem_%s_%s", n, prop)); return opt; };
+  PetscCall(PetscOptionsReal(name("density"), "Mass density (kg/m^3)", "FDemSetUp", r.density, &r.density, &set));
+  PetscCheck(help_only || set, comm, PETSC_ERR_USER_INPUT, "Region '%s' has no material: give %s (and -fdem_%s_youngs_modulus, -fdem_%s_poisson_ratio)", n, opt, n, n);
+  PetscCall(PetscOptionsReal(name("youngs_modulus"), "Young's modulus E (Pa)", "FDemSetUp", r.youngs_modulus, &r.youngs_modulus, &set));
+  PetscCheck(help_only || set, comm, PETSC_ERR_USER_INPUT, "Region '%s' has no Young's modulus: give %s", n, opt);
+  PetscCall(PetscOptionsReal(name("poisson_ratio"), "Poisson ratio nu (-)", "FDemSetUp", r.poisson_ratio, &r.poisson_ratio, &set));
+  PetscCheck(help_only || set, comm, PETSC_ERR_USER_INPUT, "Region '%s' has no Poisson ratio: give %s", n, opt);
+  if (!help_only) {
+    PetscCheck(r.density > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_%s_density %g: the density must be positive (kg/m^3)", n, (double)r.density);
+    PetscCheck(r.youngs_modulus > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_%s_youngs_modulus %g: the modulus must be positive (Pa)", n, (double)r.youngs_modulus);
+    PetscCheck(r.poisson_ratio > -1.0 && r.poisson_ratio < 0.5, comm, PETSC_ERR_USER_INPUT,
+               "-fdem_%s_poisson_ratio %g: the Poisson ratio must lie in (-1, 0.5)", n, (double)r.poisson_ratio);
+  }
+  PetscCall(PetscOptionsString(name("discretisation"), "fdem: every cell its own nodes, glued by joints; fem: shared-node continuum", "FDemSetUp", disc, disc, sizeof disc, nullptr));
+  if (!strcmp(disc, "fem")) r.discretisation = Discretisation::fem;
+  else PetscCheck(!strcmp(disc, "fdem"), comm, PETSC_ERR_USER_INPUT, "%s %s: expected fdem or fem", opt, disc);
+  PetscCall(PetscOptionsReal(name("viscosity"), "Viscous damping eta in the stress eta*d (Pa s)", "FDemSetUp", r.viscosity, &r.viscosity, nullptr));
+  PetscCheck(r.viscosity >= 0, comm, PETSC_ERR_USER_INPUT, "%s %g: must be >= 0", opt, (double)r.viscosity);
+  PetscBool fixed = r.fixed ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(PetscOptionsBool(name("fixed"), "Support body: all its nodes held at rest", "FDemSetUp", fixed, &fixed, nullptr));
+  r.fixed = fixed;
+  PetscInt nv = kDim;
+  PetscCall(PetscOptionsRealArray(name("initial_velocity"), "Initial velocity vx,vy (m/s)", "FDemSetUp", r.initial_velocity, &nv, &set));
+  PetscCheck(help_only || !set || nv == kDim, comm, PETSC_ERR_USER_INPUT, "%s: give %d components", opt, kDim);
+  nv = kDim * kDim;
+  PetscCall(PetscOptionsRealArray(name("initial_velocity_gradient"), "Initial velocity gradient G, row-major (dvx/dx,dvx/dy,dvy/dx,dvy/dy): v = v0 + G X (1/s)",
+                                  "FDemSetUp", r.initial_velocity_gradient, &nv, &set));
+  PetscCheck(help_only || !set || nv == kDim * kDim, comm, PETSC_ERR_USER_INPUT, "%s: give %d components", opt, kDim * kDim);
+  nv = 3;
+  PetscCall(PetscOptionsRealArray(name("initial_velocity_beam_mode"),
+                                  "x0,x1,vmax: vertical velocity of the first clamped-clamped beam mode between x0 and x1 (m, m, m/s)", "FDemSetUp",
+                                  r.mode_profile, &nv, &set));
+  if (set) {
+    PetscCheck(nv == 3 && r.mode_profile[1] > r.mode_profile[0], comm, PETSC_ERR_USER_INPUT, "%s: give x0,x1,vmax with x1 > x0", opt);
+    r.has_mode_profile = true;
+  }
+  // Joints (fracturing regions only): METHOD Sec. 4.
+  kernels::CohesiveProperties &c = r.cohesive;
+  c.curve                        = fd->softening;
+  PetscCall(PetscOptionsReal(name("tensile_strength"), "Joint tensile strength ft (Pa); 0: joints never break", "FDemSetUp", c.tensile_strength, &c.tensile_strength, nullptr));
+  PetscCall(PetscOptionsReal(name("fracture_energy"), "Joint fracture energy Gf (J/m^2)", "FDemSetUp", c.fracture_energy, &c.fracture_energy, nullptr));
+  PetscCall(PetscOptionsReal(name("shear_strength"), "Joint shear strength fs (Pa); 0: shear is an elastic penalty", "FDemSetUp", c.shear_strength, &c.shear_strength, nullptr));
+  c.penalty = 10 * r.youngs_modulus;
+  PetscCall(PetscOptionsReal(name("joint_penalty"), "Joint penalty p (Pa): stiffness p/h per unit area, h = joint length (default 10 E)", "FDemSetUp", c.penalty, &c.penalty, nullptr));
+  PetscCall(PetscOptionsReal(name("softening_a"), "Softening curve a of z(D) (-)", "FDemSetUp", c.curve.a, &c.curve.a, nullptr));
+  PetscCall(PetscOptionsReal(name("softening_b"), "Softening curve b of z(D) (-)", "FDemSetUp", c.curve.b, &c.curve.b, nullptr));
+  PetscCall(PetscOptionsReal(name("softening_c"), "Softening curve c of z(D) (-)", "FDemSetUp", c.curve.c, &c.curve.c, nullptr));
+  if (!help_only) {
+    PetscCheck(c.tensile_strength >= 0 && c.fracture_energy >= 0 && c.shear_strength >= 0, comm, PETSC_ERR_USER_INPUT,
+               "Region '%s': strengths and fracture energy must be >= 0", n);
+    PetscCheck((c.tensile_strength > 0) == (c.fracture_energy > 0), comm, PETSC_ERR_USER_INPUT,
+               "Region '%s': give both -fdem_%s_tensile_strength and -fdem_%s_fracture_energy (or neither)", n, n, n);
+    PetscCheck(c.penalty > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_%s_joint_penalty %g must be positive (Pa)", n, (double)c.penalty);
+    PetscCheck(c.shear_strength == 0 || c.fracture(), comm, PETSC_ERR_USER_INPUT, "Region '%s': a shear strength needs ft and Gf too", n);
+    c.z_integral = kernels::softening_integral(1.0, c.curve);
+    PetscCheck(std::abs(kernels::softening_z(0.0, c.curve) - 1.0) < 1e-12 && c.z_integral > 0, comm, PETSC_ERR_USER_INPUT,
+               "Region '%s': softening curve a=%g b=%g c=%g gives z(0)=%g, integral %g; need z(0)=1 and a positive integral", n,
+               (double)c.curve.a, (double)c.curve.b, (double)c.curve.c, (double)kernels::softening_z(0.0, c.curve), (double)c.z_integral);
+    PetscCheck(!(c.fracture() && r.discretisation == Discretisation::fem), comm, PETSC_ERR_USER_INPUT,
+               "Region '%s' is -fdem_%s_discretisation fem (shared nodes) but has a tensile strength: fracture needs fdem", n, n);
+    r.elastic = kernels::elastic_constants(r.youngs_modulus, r.poisson_ratio, !fd->plane_strain, r.viscosity);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode name_list_option(FDem fd, PetscOptionItems *PetscOptionsObject, const char *opt, const char *help, std::vector<Boundary> &bnds,
+                                BoundaryKind kind, const std::vector<std::pair<int, std::string>> &faces, bool help_only)
+{
+  char    *names[64];
+  PetscInt n = 64;
+  PetscBool set;
+  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsStringArray(opt, help, "FDemSetUp", names, &n, &set));
+  if (!set) PetscFunctionReturn(0);
+  for (PetscInt i = 0; i < n; ++i) {
+    bool found = false;
+    for (auto &b : bnds)
+      if (b.name == names[i]) {
+        PetscCheck(b.kind == BoundaryKind::none, comm, PETSC_ERR_USER_INPUT, "Boundary '%s' is given two conditions (%s and another)", names[i], opt);
+        b.kind = kind;
+        found  = true;
+      }
+    if (!found && !help_only) {
+      std::string known;
+      for (auto &f : faces) known += " " + f.second;
+      SETERRQ(comm, PETSC_ERR_USER_INPUT, "%s: unknown boundary '%s'; the mesh %s has the physical curves:%s", opt, names[i], fd->mesh_file,
+              known.empty() ? " (none)" : known.c_str());
+    }
+    PetscCall(PetscFree(names[i]));
+  }
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
+PetscErrorCode SetRegionsFromOptions(FDem fd, PetscOptionItems *PetscOptionsObject, const std::vector<std::pair<int, std::string>> &cells,
+                                     const std::vector<std::pair<int, std::string>> &faces)
+{
+  const bool help_only = cells.empty(); // -help without a mesh: list the options of a generic region
+  MPI_Comm   comm      = PetscObjectComm((PetscObject)fd);
+
+  PetscFunctionBeginUser;
+  fd->regions.clear();
+  fd->boundaries.clear();
+  if (help_only) {
+    Region r;
+    r.name = "<region>";
+    PetscCall(region_options(fd, PetscOptionsObject, r, true));
+  }
+  for (auto &c : cells) {
+    Region r;
+    r.name = c.second;
+    r.tag  = c.first;
+    PetscCall(region_options(fd, PetscOptionsObject, r, false));
+    fd->regions.push_back(r);
+  }
+  for (auto &f : faces) {
+    Boundary b;
+    b.name = f.second;
+    b.tag  = f.first;
+    fd->boundaries.push_back(b);
+  }
+  PetscCall(name_list_option(fd, PetscOptionsObject, "-fdem_clamp", "Boundary sets (physical curve names) held fixed", fd->boundaries, BoundaryKind::clamped, faces, help_only));
+  PetscCall(name_list_option(fd, PetscOptionsObject, "-fdem_velocity_bc", "Boundary sets moved at a prescribed velocity -fdem_<name>_velocity", fd->boundaries,
+                             BoundaryKind::velocity, faces, help_only));
+  std::vector<Boundary> generic(1);
+  generic[0].name = "<boundary>";
+  for (auto &b : help_only ? generic : fd->boundaries) {
+    if (!help_only && b.kind != BoundaryKind::velocity) continue;
+    char opt[256];
+    PetscInt nv = kDim;
+    PetscBool set;
+    PetscCall(PetscSNPrintf(opt, sizeof opt, "-fdem_%s_velocity", b.name.c_str()));
+    PetscCall(PetscOptionsRealArray(opt, "Prescribed velocity vx,vy of a -fdem_velocity_bc boundary (m/s)", "FDemSetUp", b.velocity, &nv, &set));
+    PetscCheck(help_only || (set && nv == kDim), comm, PETSC_ERR_USER_INPUT, "Boundary '%s' is in -fdem_velocity_bc: give %s vx,vy", b.name.c_str(), opt);
+  }
+  PetscFunctionReturn(0);
+}
+
+} // namespace fdem

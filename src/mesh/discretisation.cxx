@@ -1,0 +1,330 @@
+// From the imported mesh to the FEM-DEM discretisation (METHOD.md Sec. 1):
+// distribution with the face overlap joints need, the state section (own
+// nodes per fracturing cell, shared vertex nodes elsewhere), elements,
+// joints and boundary constraints, in contiguous arrays for the force loops.
+#include "core/fdem_impl.hh"
+
+#include <petscsf.h>
+
+#include <algorithm>
+#include <map>
+
+namespace fdem {
+
+namespace {
+
+// Vertices of a simplex cell in closure order.
+PetscErrorCode cell_vertices(DM dm, PetscInt c, PetscInt vStart, PetscInt vEnd, PetscInt verts[kDim + 1])
+{
+  PetscInt *closure = nullptr, nc, k = 0;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetTransitiveClosure(dm, c, PETSC_TRUE, &nc, &closure));
+  for (PetscInt i = 0; i < nc; ++i) {
+    const PetscInt p = closure[2 * i];
+    if (p >= vStart && p < vEnd) {
+      PetscCheck(k <= kDim, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "Cell %" PetscInt_FMT " is not a simplex: only triangles are supported", c);
+      verts[k++] = p;
+    }
+  }
+  PetscCall(DMPlexRestoreTransitiveClosure(dm, c, PETSC_TRUE, &nc, &closure));
+  PetscCheck(k == kDim + 1, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "Cell %" PetscInt_FMT " has %" PetscInt_FMT " vertices: only triangles are supported", c, k);
+  PetscFunctionReturn(0);
+}
+
+bool lex_less(const PetscReal *a, const PetscReal *b)
+{
+  for (int d = 0; d < kDim; ++d)
+    if (a[d] != b[d]) return a[d] < b[d];
+  return false;
+}
+
+} // namespace
+
+PetscErrorCode BuildDiscretisation(FDem fd)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt size;
+  DM          dm = fd->dm;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  // Joints across ranks need the face neighbours of owned cells: finite-volume adjacency.
+  PetscCall(DMSetAdjacency(dm, -1, PETSC_TRUE, PETSC_FALSE));
+  if (size > 1) {
+    PetscPartitioner part;
+    DM               dist = nullptr;
+    PetscCall(DMPlexGetPartitioner(dm, &part));
+    PetscCall(PetscPartitionerSetType(part, PETSCPARTITIONERPTSCOTCH));
+    PetscCall(PetscPartitionerSetFromOptions(part));
+    PetscCall(DMPlexDistribute(dm, 1, nullptr, &dist));
+    if (dist) {
+      PetscCall(DMDestroy(&fd->dm));
+      fd->dm = dm = dist;
+    }
+  }
+  PetscInt cStart, cEnd, fStart, fEnd, vStart, vEnd, pStart, pEnd;
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
+  PetscCall(DMPlexGetHeightStratum(dm, 1, &fStart, &fEnd));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  PetscCall(DMPlexGetChart(dm, &pStart, &pEnd));
+
+  // Ghost (not owned) points are the leaves of the point SF.
+  std::vector<char> ghost(pEnd - pStart, 0);
+  {
+    PetscSF         sf;
+    PetscInt        nleaves;
+    const PetscInt *ilocal;
+    PetscCall(DMGetPointSF(dm, &sf));
+    PetscCall(PetscSFGetGraph(sf, nullptr, &nleaves, &ilocal, nullptr));
+    if (nleaves > 0) for (PetscInt i = 0; i < nleaves; ++i) ghost[(ilocal ? ilocal[i] : i) - pStart] = 1;
+  }
+
+  // Region of each cell from the gmsh physical tags.
+  DMLabel cellSets, faceSets;
+  PetscCall(DMGetLabel(dm, "Cell Sets", &cellSets));
+  PetscCall(DMGetLabel(dm, "Face Sets", &faceSets));
+  PetscCheck(cellSets, comm, PETSC_ERR_USER_INPUT, "Mesh %s has no physical surfaces (label \"Cell Sets\")", fd->mesh_file);
+  std::vector<PetscInt> cell_region(cEnd - cStart, -1);
+  for (PetscInt c = cStart; c < cEnd; ++c) {
+    PetscInt tag;
+    PetscCall(DMLabelGetValue(cellSets, c, &tag));
+    for (size_t r = 0; r < fd->regions.size(); ++r)
+      if (fd->regions[r].tag == tag) cell_region[c - cStart] = (PetscInt)r;
+    PetscCheck(cell_region[c - cStart] >= 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
+               "Mesh %s: a cell belongs to no physical surface (tag %" PetscInt_FMT "): give every surface a Physical Surface(\"name\")", fd->mesh_file, tag);
+  }
+  auto is_fdem = [&](PetscInt c) { return fd->regions[cell_region[c - cStart]].discretisation == Discretisation::fdem; };
+
+  // State section: field 0 displacement, field 1 velocity.
+  const PetscInt nen = kDim + 1;
+  PetscSection   s;
+  PetscCall(PetscSectionCreate(comm, &s));
+  PetscCall(PetscSectionSetNumFields(s, 2));
+  PetscCall(PetscSectionSetFieldName(s, 0, "displacement"));
+  PetscCall(PetscSectionSetFieldName(s, 1, "velocity"));
+  PetscCall(PetscSectionSetChart(s, pStart, pEnd));
+  std::vector<char> fem_vertex(vEnd - vStart, 0);
+  std::vector<std::array<PetscInt, kDim + 1>> verts(cEnd - cStart);
+  for (PetscInt c = cStart; c < cEnd; ++c) {
+    PetscCall(cell_vertices(dm, c, vStart, vEnd, verts[c - cStart].data()));
+    if (!is_fdem(c))
+      for (PetscInt v : verts[c - cStart]) fem_vertex[v - vStart] = 1;
+  }
+  for (PetscInt c = cStart; c < cEnd; ++c) {
+    if (!is_fdem(c)) continue;
+    for (PetscInt f = 0; f < 2; ++f) PetscCall(PetscSectionSetFieldDof(s, c, f, nen * kDim));
+    PetscCall(PetscSectionSetDof(s, c, 2 * nen * kDim));
+  }
+  for (PetscInt v = vStart; v < vEnd; ++v) {
+    if (!fem_vertex[v - vStart]) continue;
+    for (PetscInt f = 0; f < 2; ++f) PetscCall(PetscSectionSetFieldDof(s, v, f, kDim));
+    PetscCall(PetscSectionSetDof(s, v, 2 * kDim));
+  }
+  PetscCall(PetscSectionSetUp(s));
+  PetscCall(DMSetLocalSection(dm, s));
+  PetscCall(PetscSectionDestroy(&s));
+  PetscSection ls, gs;
+  PetscCall(DMGetLocalSection(dm, &ls));
+  PetscCall(DMGetGlobalSection(dm, &gs));
+
+  Vec coords;
+  const PetscScalar *xv;
+  PetscSection cs;
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscCall(DMGetCoordinateSection(dm, &cs));
+  PetscCall(VecGetArrayRead(coords, &xv));
+  auto vertex_X = [&](PetscInt v) {
+    PetscInt off;
+    PetscCallAbort(PETSC_COMM_SELF, PetscSectionGetOffset(cs, v, &off));
+    return xv + off;
+  };
+
+  // Nodes of shared-node vertices first, then per-cell nodes.
+  fd->node_u.clear(); fd->node_v.clear(); fd->node_X.clear();
+  std::vector<PetscInt> vertex_node(vEnd - vStart, -1);
+  for (PetscInt v = vStart; v < vEnd; ++v) {
+    if (!fem_vertex[v - vStart]) continue;
+    PetscInt off;
+    PetscCall(PetscSectionGetOffset(ls, v, &off));
+    vertex_node[v - vStart] = (PetscInt)fd->node_u.size();
+    fd->node_u.push_back(off);
+    fd->node_v.push_back(off + kDim);
+    for (int d = 0; d < kDim; ++d) fd->node_X.push_back(vertex_X(v)[d]);
+  }
+
+  // Elements: owned cells first, then ghosts. Node order is canonical
+  // (lexicographic in reference coordinates, then counter-clockwise), so every
+  // rank sees a cell's nodes in the same order: results do not depend on the partition.
+  fd->elem_nodes.clear(); fd->elem_X0inv.clear(); fd->elem_volume.clear(); fd->elem_region.clear(); fd->elem_point.clear(); fd->elem_key.clear();
+  std::vector<PetscInt> cell_elem(cEnd - cStart, -1);
+  std::vector<std::array<PetscInt, kDim + 1>> elem_verts;
+  fd->n_owned_cells = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (PetscInt c = cStart; c < cEnd; ++c) {
+      if ((bool)ghost[c - pStart] != (pass == 1)) continue;
+      std::array<PetscInt, kDim + 1> vv = verts[c - cStart];
+      std::sort(vv.begin(), vv.end(), [&](PetscInt a, PetscInt b) { return lex_less(vertex_X(a), vertex_X(b)); });
+      kernels::NodeMat<kDim> X;
+      for (int k = 0; k < nen; ++k)
+        for (int d = 0; d < kDim; ++d) X(d, k) = vertex_X(vv[k])[d];
+      if (kernels::edge_matrix<kDim>(X).determinant() < 0) {
+        std::swap(vv[1], vv[2]);
+        X.col(1).swap(X.col(2));
+      }
+      const kernels::Mat<kDim> E = kernels::edge_matrix<kDim>(X);
+      const PetscReal area = 0.5 * E.determinant();
+      PetscCheck(area > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "Mesh %s: degenerate triangle (zero area) at (%g, %g)", fd->mesh_file, (double)X(0, 0), (double)X(1, 0));
+      const PetscInt e = (PetscInt)fd->elem_region.size();
+      cell_elem[c - cStart] = e;
+      const kernels::Mat<kDim> inv = E.inverse();
+      for (int i = 0; i < kDim * kDim; ++i) fd->elem_X0inv.push_back(inv.data()[i]);
+      fd->elem_volume.push_back(area * fd->thickness);
+      fd->elem_region.push_back(cell_region[c - cStart]);
+      fd->elem_point.push_back(c);
+      const Eigen::Matrix<double, kDim, 1> key = X.rowwise().mean();
+      for (int d = 0; d < kDim; ++d) fd->elem_key.push_back(key[d]);
+      if (is_fdem(c)) {
+        PetscInt off;
+        PetscCall(PetscSectionGetOffset(ls, c, &off));
+        for (int k = 0; k < nen; ++k) {
+          fd->elem_nodes.push_back((PetscInt)fd->node_u.size());
+          fd->node_u.push_back(off + kDim * k);
+          fd->node_v.push_back(off + nen * kDim + kDim * k);
+          for (int d = 0; d < kDim; ++d) fd->node_X.push_back(X(d, k));
+        }
+      } else {
+        for (int k = 0; k < nen; ++k) fd->elem_nodes.push_back(vertex_node[vv[k] - vStart]);
+      }
+      elem_verts.push_back(vv);
+      if (pass == 0) fd->n_owned_cells++;
+    }
+  }
+  fd->n_cells = (PetscInt)fd->elem_region.size();
+  PetscCall(MPIU_Allreduce(&fd->n_owned_cells, &fd->n_cells_global, 1, MPIU_INT, MPI_SUM, comm));
+
+  // Joints: each interior face between two cells of one fracturing region,
+  // computed once, by the rank that owns the face. Side A is the cell with the
+  // smaller key, so the joint is the same whatever the partition.
+  Joints &J = fd->joints;
+  J = Joints();
+  for (PetscInt f = fStart; f < fEnd; ++f) {
+    if (ghost[f - pStart]) continue;
+    PetscInt ns;
+    const PetscInt *supp;
+    PetscCall(DMPlexGetSupportSize(dm, f, &ns));
+    if (ns != 2) continue;
+    PetscCall(DMPlexGetSupport(dm, f, &supp));
+    PetscInt ea = cell_elem[supp[0] - cStart], eb = cell_elem[supp[1] - cStart];
+    const PetscInt r = fd->elem_region[ea];
+    if (r != fd->elem_region[eb] || !is_fdem(supp[0])) continue;
+    if (lex_less(&fd->elem_key[kDim * eb], &fd->elem_key[kDim * ea])) std::swap(ea, eb);
+    const PetscInt *cone;
+    PetscCall(DMPlexGetCone(dm, f, &cone)); // the two vertices of an edge
+    auto slot = [&](PetscInt e, PetscInt v) {
+      for (int k = 0; k < nen; ++k)
+        if (elem_verts[e][k] == v) return k;
+      return -1;
+    };
+    int a0 = slot(ea, cone[0]), a1 = slot(ea, cone[1]);
+    PetscCheck(a0 >= 0 && a1 >= 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Face %" PetscInt_FMT " not in the closure of its support", f);
+    PetscInt v0 = cone[0], v1 = cone[1];
+    if (a1 != (a0 + 1) % nen) { std::swap(a0, a1); std::swap(v0, v1); } // A0->A1 counter-clockwise around A
+    const int b0 = slot(eb, v0), b1 = slot(eb, v1);
+    J.nodes.insert(J.nodes.end(), {fd->elem_nodes[nen * ea + a0], fd->elem_nodes[nen * ea + a1], fd->elem_nodes[nen * eb + b0], fd->elem_nodes[nen * eb + b1]});
+    J.cells.insert(J.cells.end(), {ea, eb});
+    J.region.push_back(r);
+    const PetscReal *X0 = vertex_X(v0), *X1 = vertex_X(v1);
+    const PetscReal  L0 = std::hypot(X1[0] - X0[0], X1[1] - X0[1]);
+    J.area.push_back(0.5 * L0 * fd->thickness);
+    J.scales.push_back(kernels::joint_scales(fd->regions[r].cohesive, L0));
+    J.damage.insert(J.damage.end(), {0.0, 0.0});
+  }
+  PetscInt nj = J.size();
+  PetscCall(MPIU_Allreduce(&nj, &fd->n_joints_global, 1, MPIU_INT, MPI_SUM, comm));
+
+  // Boundary constraints, marked on local nodes then combined over ranks (MAX),
+  // so a shared vertex learns of a clamped face it does not see itself.
+  // Code per displacement dof: 0 free, 1 clamped, 2+b prescribed velocity of boundary b.
+  Vec cl, cg;
+  PetscCall(DMGetLocalVector(dm, &cl));
+  PetscCall(DMGetGlobalVector(dm, &cg));
+  PetscCall(VecZeroEntries(cl));
+  PetscScalar *ca;
+  PetscCall(VecGetArray(cl, &ca));
+  auto mark_node = [&](PetscInt node, PetscReal code) {
+    for (int d = 0; d < kDim; ++d) ca[fd->node_u[node] + d] = std::max(ca[fd->node_u[node] + d], code);
+  };
+  for (PetscInt e = 0; e < fd->n_cells; ++e)
+    if (fd->regions[fd->elem_region[e]].fixed)
+      for (int k = 0; k < nen; ++k) mark_node(fd->elem_nodes[nen * e + k], 1);
+  for (size_t b = 0; b < fd->boundaries.size(); ++b) {
+    const Boundary &B = fd->boundaries[b];
+    if (B.kind == BoundaryKind::none || !faceSets) continue;
+    const PetscReal code = B.kind == BoundaryKind::clamped ? 1 : 2 + (PetscReal)b;
+    IS              is;
+    PetscCall(DMLabelGetStratumIS(faceSets, B.tag, &is));
+    if (!is) continue;
+    PetscInt        n;
+    const PetscInt *faces;
+    PetscCall(ISGetLocalSize(is, &n));
+    PetscCall(ISGetIndices(is, &faces));
+    for (PetscInt i = 0; i < n; ++i) {
+      const PetscInt f = faces[i];
+      if (f < fStart || f >= fEnd) continue;
+      PetscInt ns;
+      const PetscInt *supp, *cone;
+      PetscCall(DMPlexGetSupportSize(dm, f, &ns));
+      PetscCall(DMPlexGetSupport(dm, f, &supp));
+      PetscCall(DMPlexGetCone(dm, f, &cone));
+      for (PetscInt j = 0; j < ns; ++j) {
+        const PetscInt e = cell_elem[supp[j] - cStart];
+        for (int k = 0; k < nen; ++k)
+          if (elem_verts[e][k] == cone[0] || elem_verts[e][k] == cone[1]) mark_node(fd->elem_nodes[nen * e + k], code);
+      }
+    }
+    PetscCall(ISRestoreIndices(is, &faces));
+    PetscCall(ISDestroy(&is));
+  }
+  {
+    // Owners take the largest code their ghosts carry (reduce with MAX on the dof SF).
+    PetscSF  dof_sf;
+    PetscInt nl;
+    PetscCall(VecGetLocalSize(cl, &nl));
+    std::vector<PetscScalar> leaves(ca, ca + nl);
+    PetscCall(DMGetSectionSF(dm, &dof_sf));
+    PetscCall(PetscSFReduceBegin(dof_sf, MPIU_SCALAR, leaves.data(), ca, MPI_MAX));
+    PetscCall(PetscSFReduceEnd(dof_sf, MPIU_SCALAR, leaves.data(), ca, MPI_MAX));
+  }
+  PetscCall(VecRestoreArray(cl, &ca));
+  PetscCall(DMLocalToGlobal(dm, cl, INSERT_VALUES, cg));
+
+  // Owned points of the global vector, for the pointwise (mass, constraint) loop.
+  PetscInt rstart;
+  PetscCall(VecGetOwnershipRange(cg, &rstart, nullptr));
+  fd->gpoint_off.clear(); fd->gpoint_n.clear();
+  for (PetscInt p = pStart; p < pEnd; ++p) {
+    PetscInt dof, goff;
+    PetscCall(PetscSectionGetDof(gs, p, &dof));
+    PetscCall(PetscSectionGetOffset(gs, p, &goff));
+    if (dof <= 0 || goff < 0) continue;
+    fd->gpoint_off.push_back(goff - rstart);
+    fd->gpoint_n.push_back(dof / 2);
+  }
+  PetscInt nglob;
+  PetscCall(VecGetLocalSize(cg, &nglob));
+  fd->gdof_constrained.assign(nglob, 0);
+  const PetscScalar *cga;
+  PetscCall(VecGetArrayRead(cg, &cga));
+  for (PetscInt i = 0; i < nglob; ++i) fd->gdof_constrained[i] = (char)std::min<PetscReal>(cga[i], 120);
+  PetscCall(VecRestoreArrayRead(cg, &cga));
+  PetscCall(DMRestoreLocalVector(dm, &cl));
+  PetscCall(DMRestoreGlobalVector(dm, &cg));
+  PetscCall(VecRestoreArrayRead(coords, &xv));
+
+  PetscCall(DMCreateLocalVector(dm, &fd->Uloc));
+  PetscCall(VecDuplicate(fd->Uloc, &fd->Floc));
+  PetscCall(DMCreateGlobalVector(dm, &fd->Fglob));
+  PetscFunctionReturn(0);
+}
+
+} // namespace fdem

@@ -1,0 +1,133 @@
+// TSFDEMCD: explicit central differences (METHOD.md Sec. 2) in velocity-Verlet
+// form on the FDem state (u, v):
+//   v(n+1/2) = v(n) + dt/2 a(n);  u(n+1) = u(n) + dt v(n+1/2)
+//   a(n+1)   = M^-1 f(u(n+1), v(n+1/2), t(n+1));  v(n+1) = v(n+1/2) + dt/2 a(n+1)
+// which is v(n+1/2) = v(n-1/2) + dt M^-1 f(x(n), v(n-1/2)): velocity-dependent
+// forces (damping, friction) see the half-step velocity, one force evaluation
+// per step. The acceleration of the end of a step is kept for the next one.
+#include "core/fdem_impl.hh"
+#include <petsc/private/tsimpl.h>
+
+namespace fdem {
+
+namespace {
+
+struct CentralDifference {
+  Vec              rhs = nullptr;      // [v; a] of the last evaluation, at the current state
+  PetscObjectState sol_state = -1;     // state of vec_sol when rhs was valid
+};
+
+PetscErrorCode get_fdem(TS ts, FDem *fd)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectQuery((PetscObject)ts, "FDem", (PetscObject *)fd));
+  PetscCheck(*fd, PetscObjectComm((PetscObject)ts), PETSC_ERR_ARG_WRONGSTATE, "-ts_type %s needs a TS configured by FDemSetUpTS()", TSFDEMCD);
+  PetscFunctionReturn(0);
+}
+
+// v += h a on the owned points (a in the velocity slots of rhs); optionally u += dt v afterwards.
+void kick_drift(FDem fd, PetscScalar *U, const PetscScalar *G, PetscReal h, PetscReal dt_drift)
+{
+  const size_t np = fd->gpoint_off.size();
+  for (size_t p = 0; p < np; ++p) {
+    const PetscInt o = fd->gpoint_off[p], n = fd->gpoint_n[p];
+    for (PetscInt i = 0; i < n; ++i) {
+      U[o + n + i] += h * G[o + n + i];
+      U[o + i] += dt_drift * U[o + n + i];
+    }
+  }
+}
+
+PetscErrorCode TSStep_CD(TS ts)
+{
+  CentralDifference *cd = (CentralDifference *)ts->data;
+  FDem               fd;
+  Vec                U = ts->vec_sol;
+  const PetscReal    dt = ts->time_step;
+  PetscObjectState   st;
+  PetscScalar       *u;
+  const PetscScalar *g;
+
+  PetscFunctionBeginUser;
+  PetscCall(get_fdem(ts, &fd));
+  PetscCall(PetscObjectStateGet((PetscObject)U, &st));
+  if (st != cd->sol_state) PetscCall(TSComputeRHSFunction(ts, ts->ptime, U, cd->rhs)); // first step or state changed by the caller
+  PetscCall(TSPreStage(ts, ts->ptime));
+  PetscCall(VecGetArray(U, &u));
+  PetscCall(VecGetArrayRead(cd->rhs, &g));
+  kick_drift(fd, u, g, 0.5 * dt, dt);
+  PetscCall(VecRestoreArrayRead(cd->rhs, &g));
+  PetscCall(VecRestoreArray(U, &u));
+  PetscCall(TSComputeRHSFunction(ts, ts->ptime + dt, U, cd->rhs));
+  PetscCall(VecGetArray(U, &u));
+  PetscCall(VecGetArrayRead(cd->rhs, &g));
+  kick_drift(fd, u, g, 0.5 * dt, 0.0);
+  PetscCall(VecRestoreArrayRead(cd->rhs, &g));
+  PetscCall(VecRestoreArray(U, &u));
+  PetscCall(TSPostStage(ts, ts->ptime + dt, 0, &U));
+  ts->ptime += dt;
+  PetscCall(PetscObjectStateGet((PetscObject)U, &cd->sol_state));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSSetUp_CD(TS ts)
+{
+  CentralDifference *cd = (CentralDifference *)ts->data;
+  PetscFunctionBeginUser;
+  PetscCall(VecDestroy(&cd->rhs));
+  PetscCall(VecDuplicate(ts->vec_sol, &cd->rhs));
+  cd->sol_state = -1;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSReset_CD(TS ts)
+{
+  CentralDifference *cd = (CentralDifference *)ts->data;
+  PetscFunctionBeginUser;
+  PetscCall(VecDestroy(&cd->rhs));
+  cd->sol_state = -1;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSDestroy_CD(TS ts)
+{
+  PetscFunctionBeginUser;
+  PetscCall(TSReset_CD(ts));
+  delete (CentralDifference *)ts->data;
+  ts->data = nullptr;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSView_CD(TS ts, PetscViewer viewer)
+{
+  PetscBool ascii;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectTypeCompare((PetscObject)viewer, PETSCVIEWERASCII, &ascii));
+  if (ascii) PetscCall(PetscViewerASCIIPrintf(viewer, "  Central differences (velocity Verlet), forces with the half-step velocity\n"));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TSCreate_CD(TS ts)
+{
+  PetscFunctionBeginUser;
+  ts->ops->setup   = TSSetUp_CD;
+  ts->ops->step    = TSStep_CD;
+  ts->ops->reset   = TSReset_CD;
+  ts->ops->destroy = TSDestroy_CD;
+  ts->ops->view    = TSView_CD;
+  ts->default_adapt_type = TSADAPTNONE;
+  ts->usessnes     = PETSC_FALSE;
+  ts->data         = new CentralDifference();
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
+PetscErrorCode RegisterCentralDifference()
+{
+  PetscFunctionBeginUser;
+  PetscCall(TSRegister(TSFDEMCD, TSCreate_CD));
+  PetscFunctionReturn(0);
+}
+
+} // namespace fdem

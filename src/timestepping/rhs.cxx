@@ -1,0 +1,133 @@
+// Right-hand side of the first-order system d/dt (u, v) = (v, M^-1 f) and the
+// force evaluation behind it (METHOD.md Sec. 2, 6).
+#include "core/fdem_impl.hh"
+
+namespace fdem {
+
+// Accelerations of prescribed and clamped dofs are zero; the work their
+// reactions do (R = -f on a node held at its velocity) is external work.
+static void pointwise_rhs(FDem fd, const PetscScalar *U, const PetscScalar *F, const PetscScalar *M, PetscScalar *G, PetscReal *reaction_power)
+{
+  PetscReal    P = 0;
+  const size_t np = fd->gpoint_off.size();
+  const char  *code = fd->gdof_constrained.data();
+  for (size_t p = 0; p < np; ++p) {
+    const PetscInt o = fd->gpoint_off[p], n = fd->gpoint_n[p];
+    for (PetscInt i = 0; i < n; ++i) {
+      const PetscReal f = F[o + i] + M[o + i] * fd->gravity[i % kDim];
+      G[o + i]          = U[o + n + i];
+      if (code[o + i]) {
+        G[o + n + i] = 0;
+        P -= f * U[o + n + i];
+      } else G[o + n + i] = f / M[o + i];
+    }
+  }
+  *reaction_power = P;
+}
+
+} // namespace fdem
+
+using namespace fdem;
+
+PetscErrorCode FDemComputeForces(FDem fd, PetscReal t, Vec U, Vec F)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
+  PetscCall(AssembleForcesLocal(fd, fd->Uloc, fd->Floc, &fd->last_damping_power));
+  PetscCall(VecZeroEntries(F));
+  PetscCall(DMLocalToGlobal(fd->dm, fd->Floc, ADD_VALUES, F));
+  PetscReal user_power = 0;
+  if (fd->external_force) {
+    // The host's forces, kept apart for their work: W = integral f . v dt.
+    Vec Fext;
+    PetscCall(DMGetGlobalVector(fd->dm, &Fext));
+    PetscCall(VecZeroEntries(Fext));
+    PetscCall(fd->external_force(fd, t, U, Fext, fd->external_ctx));
+    const PetscScalar *fe, *u;
+    PetscCall(VecGetArrayRead(Fext, &fe));
+    PetscCall(VecGetArrayRead(U, &u));
+    for (size_t p = 0; p < fd->gpoint_off.size(); ++p) {
+      const PetscInt o = fd->gpoint_off[p], n = fd->gpoint_n[p];
+      for (PetscInt i = 0; i < n; ++i) user_power += fe[o + i] * u[o + n + i];
+    }
+    PetscCall(VecRestoreArrayRead(U, &u));
+    PetscCall(VecRestoreArrayRead(Fext, &fe));
+    PetscCall(VecAXPY(F, 1.0, Fext));
+    PetscCall(DMRestoreGlobalVector(fd->dm, &Fext));
+  }
+  fd->last_external_power = user_power;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemComputeRHS(FDem fd, PetscReal t, Vec U, Vec G)
+{
+  const PetscScalar *u, *f, *m;
+  PetscScalar       *g;
+  PetscReal          reaction_power;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_RHS, 0, 0, 0, 0));
+  PetscCall(FDemComputeForces(fd, t, U, fd->Fglob));
+  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(VecGetArrayRead(fd->Fglob, &f));
+  PetscCall(VecGetArrayRead(fd->mass, &m));
+  PetscCall(VecGetArray(G, &g));
+  pointwise_rhs(fd, u, f, m, g, &reaction_power);
+  PetscCall(VecRestoreArray(G, &g));
+  PetscCall(VecRestoreArrayRead(fd->mass, &m));
+  PetscCall(VecRestoreArrayRead(fd->Fglob, &f));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  fd->last_external_power += reaction_power;
+  PetscCall(PetscLogEventEnd(EV_RHS, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// Initial state: zero displacement, the regions' initial velocities, the
+// prescribed boundary velocities; clamped and fixed nodes at rest.
+PetscErrorCode FDemCreateState(FDem fd, Vec *U)
+{
+  Vec          Ul;
+  PetscScalar *ul;
+  PetscFunctionBeginUser;
+  PetscCheck(fd->setup_called, PetscObjectComm((PetscObject)fd), PETSC_ERR_ARG_WRONGSTATE, "Call FDemSetUp before FDemCreateState");
+  PetscCall(DMCreateGlobalVector(fd->dm, U));
+  PetscCall(PetscObjectSetName((PetscObject)*U, "state"));
+  PetscCall(DMGetLocalVector(fd->dm, &Ul));
+  PetscCall(VecZeroEntries(Ul));
+  PetscCall(VecGetArray(Ul, &ul));
+  // Clamped-clamped beam, first mode: beta L = 4.730040745, sigma = (cosh - cos)/(sinh - sin).
+  const PetscReal beta = 4.730040744862704, sig = (std::cosh(beta) - std::cos(beta)) / (std::sinh(beta) - std::sin(beta));
+  auto mode = [&](PetscReal xi) { return std::cosh(beta * xi) - std::cos(beta * xi) - sig * (std::sinh(beta * xi) - std::sin(beta * xi)); };
+  for (PetscInt e = 0; e < fd->n_cells; ++e) {
+    const Region &r = fd->regions[fd->elem_region[e]];
+    for (int k = 0; k <= kDim; ++k) {
+      const PetscInt n = fd->elem_nodes[(kDim + 1) * e + k];
+      for (int d = 0; d < kDim; ++d) {
+        ul[fd->node_v[n] + d] = r.initial_velocity[d];
+        for (int c = 0; c < kDim; ++c) ul[fd->node_v[n] + d] += r.initial_velocity_gradient[kDim * d + c] * fd->node_X[kDim * n + c];
+      }
+      if (r.has_mode_profile) {
+        const PetscReal xi = (fd->node_X[kDim * n] - r.mode_profile[0]) / (r.mode_profile[1] - r.mode_profile[0]);
+        ul[fd->node_v[n] + 1] += (xi >= 0 && xi <= 1) ? r.mode_profile[2] * mode(xi) / mode(0.5) : 0.0;
+      }
+    }
+  }
+  PetscCall(VecRestoreArray(Ul, &ul));
+  PetscCall(DMLocalToGlobal(fd->dm, Ul, INSERT_VALUES, *U));
+  PetscCall(DMRestoreLocalVector(fd->dm, &Ul));
+  PetscScalar *u;
+  PetscCall(VecGetArray(*U, &u));
+  for (size_t p = 0; p < fd->gpoint_off.size(); ++p) {
+    const PetscInt o = fd->gpoint_off[p], n = fd->gpoint_n[p];
+    for (PetscInt i = 0; i < n; ++i) {
+      const int code = fd->gdof_constrained[o + i];
+      if (code == 1) u[o + n + i] = 0;
+      else if (code >= 2) u[o + n + i] = fd->boundaries[code - 2].velocity[i % kDim];
+    }
+  }
+  PetscCall(VecRestoreArray(*U, &u));
+  PetscCall(VecDestroy(&fd->U_initial));
+  PetscCall(VecDuplicate(*U, &fd->U_initial));
+  PetscCall(VecCopy(*U, fd->U_initial));
+  PetscFunctionReturn(0);
+}

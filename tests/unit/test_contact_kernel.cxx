@@ -1,0 +1,547 @@
+// Unit tests of the triangle-triangle potential contact (METHOD.md Sec. 5).
+#include "contact/contact_kernel.hh"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+using namespace fdem::contact;
+
+namespace {
+
+using V12 = Eigen::Matrix<double, 12, 1>;
+using M12 = Eigen::Matrix<double, 12, 12>;
+
+V12 pack(const Tri& c, const Tri& t) {
+  V12 v;
+  for (int i = 0; i < 3; ++i) {
+    v.segment<2>(2 * i) = c.col(i);
+    v.segment<2>(6 + 2 * i) = t.col(i);
+  }
+  return v;
+}
+
+void unpack(const V12& v, Tri& c, Tri& t) {
+  for (int i = 0; i < 3; ++i) {
+    c.col(i) = v.segment<2>(2 * i);
+    t.col(i) = v.segment<2>(6 + 2 * i);
+  }
+}
+
+enum class Form { munjiza, conservative };
+
+ContactResult eval(const V12& x, double penalty, Form form) {
+  Tri c, t;
+  unpack(x, c, t);
+  return form == Form::munjiza ? triangle_contact(c, t, penalty) : triangle_contact_conservative(c, t, penalty);
+}
+
+V12 forces(const V12& x, double penalty, Form form) {
+  const ContactResult r = eval(x, penalty, form);
+  return pack(r.force_c, r.force_t);
+}
+
+double max_abs(const V12& f) { return f.cwiseAbs().maxCoeff(); }
+
+// Central differences of the energy: -dE/dx, one coordinate at a time.
+V12 fd_force(const V12& x, double penalty, double h) {
+  V12 g;
+  for (int k = 0; k < 12; ++k) {
+    V12 xp = x, xm = x;
+    xp[k] += h;
+    xm[k] -= h;
+    g[k] = -(eval(xp, penalty, Form::munjiza).energy - eval(xm, penalty, Form::munjiza).energy) / (2.0 * h);
+  }
+  return g;
+}
+
+M12 fd_jacobian(const V12& x, double penalty, Form form, double h) {
+  M12 j;
+  for (int k = 0; k < 12; ++k) {
+    V12 xp = x, xm = x;
+    xp[k] += h;
+    xm[k] -= h;
+    j.col(k) = (forces(xp, penalty, form) - forces(xm, penalty, form)) / (2.0 * h);
+  }
+  return j;
+}
+
+Eigen::Matrix2d rotation(double a) {
+  Eigen::Matrix2d r;
+  r << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  return r;
+}
+
+// Random CCW triangle of size ~1 with decent shape, centred at `centre`.
+Tri random_triangle(std::mt19937& gen, const Vec2& centre) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (;;) {
+    Tri x;
+    for (int i = 0; i < 3; ++i) {
+      const double a = 2.0 * M_PI * i / 3.0 + 0.6 * u(gen);
+      const double r = 0.7 + 0.3 * u(gen);
+      x.col(i) = centre + r * Vec2(std::cos(a), std::sin(a));
+    }
+    const double a2 = (x(0, 1) - x(0, 0)) * (x(1, 2) - x(1, 0)) - (x(1, 1) - x(1, 0)) * (x(0, 2) - x(0, 0));
+    if (a2 > 0.5) return x;
+  }
+}
+
+// Overlapping pairs, shallow to deep (overlap area 1e-3 to ~1 of element
+// areas ~1), fixed seed. Much smaller overlaps lose relative precision to the
+// cancellation in computing them from O(1) coordinates (absolute force error
+// ~ eps*Ep*size), which is not what these tests are about.
+std::vector<V12> random_overlaps(int n, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<V12> out;
+  while (static_cast<int>(out.size()) < n) {
+    const Tri t = random_triangle(gen, Vec2(0.3 * u(gen), 0.3 * u(gen)));
+    const double dist = 0.6 + 0.8 * std::abs(u(gen));
+    const double ang = M_PI * u(gen);
+    const Tri c = random_triangle(gen, dist * Vec2(std::cos(ang), std::sin(ang)));
+    if (triangle_contact(c, t, 1.0).overlap_area > 1e-3) out.push_back(pack(c, t));
+  }
+  return out;
+}
+
+Vec2 total_force(const ContactResult& r) { return r.force_c.rowwise().sum() + r.force_t.rowwise().sum(); }
+
+double total_torque(const Tri& c, const Tri& t, const ContactResult& r, const Vec2& o) {
+  double m = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const Vec2 a = c.col(i) - o, b = t.col(i) - o;
+    m += a.x() * r.force_c(1, i) - a.y() * r.force_c(0, i);
+    m += b.x() * r.force_t(1, i) - b.y() * r.force_t(0, i);
+  }
+  return m;
+}
+
+// Target with a horizontal top edge y = 0 (from (2,0) to (-2,0)), height 2.
+Tri flat_target() {
+  Tri t;
+  t << -2.0, 0.0, 2.0, 0.0, -2.0, 0.0;
+  return t;
+}
+
+}  // namespace
+
+// Sum of the six nodal forces vanishes: action and reaction act at the same
+// points (Y-code distribution), for both forms.
+TEST(ContactKernel, ForcesEqualAndOpposite) {
+  for (const V12& x : random_overlaps(200, 11)) {
+    for (Form form : {Form::munjiza, Form::conservative}) {
+      const ContactResult r = eval(x, 7.0e10, form);
+      const double fmax = max_abs(pack(r.force_c, r.force_t));
+      ASSERT_GT(fmax, 0.0);
+      EXPECT_LE(total_force(r).norm(), 1e-12 * fmax);
+    }
+  }
+}
+
+// Total torque of the six nodal forces vanishes (angular momentum kept):
+// each edge traction and its reaction share the point of application.
+// The nodal forces are not central individually; only the pair is.
+TEST(ContactKernel, TotalTorqueVanishes) {
+  for (const V12& x : random_overlaps(200, 12)) {
+    Tri c, t;
+    unpack(x, c, t);
+    for (Form form : {Form::munjiza, Form::conservative}) {
+      const ContactResult r = eval(x, 1.0, form);
+      const double fmax = max_abs(pack(r.force_c, r.force_t));
+      const Vec2 o(3.0, -2.0);  // about an arbitrary point: total force is zero too
+      EXPECT_LE(std::abs(total_torque(c, t, r, o)), 1e-12 * fmax * 5.0);
+    }
+  }
+}
+
+// The resultant on c, computed from edge integrals, equals the area form
+// Ep * int_Omega (grad phi_c - grad phi_t) dA of METHOD Sec. 5: checked
+// against a Monte Carlo estimate of the area integral (400k samples) to four
+// times its sampling error.
+TEST(ContactKernel, ResultantMatchesAreaIntegral) {
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const V12& x : random_overlaps(5, 13)) {
+    Tri c, t;
+    unpack(x, c, t);
+    const ContactResult r = triangle_contact(c, t, 1.0);
+    // grad phi of a triangle at p: 3 grad lambda_min(p).
+    auto grad_phi = [](const Tri& tri, const Vec2& p, bool& inside) {
+      const Tri g = detail::bary_gradients(tri);
+      const auto l = detail::bary3(tri, g, p);
+      int k;
+      inside = l.minCoeff(&k) > 0.0;
+      return Vec2(3.0 * g.col(k));
+    };
+    // Monte Carlo over c (uniform in the triangle).
+    const int n = 400000;
+    Vec2 sum = Vec2::Zero();
+    for (int s = 0; s < n; ++s) {
+      double a = u(gen), b = u(gen);
+      if (a + b > 1.0) {
+        a = 1.0 - a;
+        b = 1.0 - b;
+      }
+      const Vec2 p = c.col(0) + a * (c.col(1) - c.col(0)) + b * (c.col(2) - c.col(0));
+      bool in_c, in_t;
+      const Vec2 gc = grad_phi(c, p, in_c), gt = grad_phi(t, p, in_t);
+      if (in_t) sum += gc - gt;
+    }
+    const double area_c = 0.5 * detail::twice_area(c);
+    const Vec2 mc = sum * area_c / n;
+    const Vec2 fc = r.force_c.rowwise().sum();
+    // Integrand magnitude ~3*|grad lambda| ~ 5; sampling error ~ 5*area_c/sqrt(n).
+    EXPECT_LE((mc - fc).norm(), 4.0 * 5.0 * area_c / std::sqrt(double(n))) << mc.transpose() << " vs " << fc.transpose();
+  }
+}
+
+// Sign: the force on c pushes c away from t.
+TEST(ContactKernel, ForceSeparatesTriangles) {
+  for (const V12& x : random_overlaps(200, 14)) {
+    Tri c, t;
+    unpack(x, c, t);
+    const ContactResult r = triangle_contact(c, t, 1.0);
+    const Vec2 away = c.rowwise().mean() - t.rowwise().mean();
+    EXPECT_GT(r.force_c.rowwise().sum().dot(away), 0.0);
+    EXPECT_NEAR(r.normal.norm(), 1.0, 1e-14);
+  }
+}
+
+// Munjiza's force is exactly conservative for rigid motions of each triangle:
+// -dE/dq = sum_a f_a . dx_a/dq for q = two translations and the rotation of c,
+// and of t. Central differences with h = 1e-6: the energy is a piecewise
+// cubic, C1 function of the nodes, so the truncation error is O(h^2) (O(h)
+// only if a sub-triangle boundary is crossed within h); tolerance 1e-6 of
+// the largest nodal force. Observed: at most 6e-10.
+TEST(ContactKernel, EnergyDerivativeRigidMotions) {
+  const double h = 1e-6;
+  for (const V12& x0 : random_overlaps(100, 15)) {
+    const ContactResult r = eval(x0, 1.0, Form::munjiza);
+    const V12 f = pack(r.force_c, r.force_t);
+    const double fmax = max_abs(f);
+    for (int body = 0; body < 2; ++body) {
+      Tri c0, t0;
+      unpack(x0, c0, t0);
+      const Vec2 o = (body == 0 ? c0 : t0).rowwise().mean();
+      for (int mode = 0; mode < 3; ++mode) {
+        auto moved = [&](double q) {
+          Tri c = c0, t = t0;
+          Tri& b = body == 0 ? c : t;
+          for (int i = 0; i < 3; ++i) {
+            if (mode < 2)
+              b(mode, i) += q;
+            else
+              b.col(i) = o + rotation(q) * (b.col(i) - o);
+          }
+          return pack(c, t);
+        };
+        const double de = (eval(moved(h), 1.0, Form::munjiza).energy - eval(moved(-h), 1.0, Form::munjiza).energy) / (2.0 * h);
+        const V12 dx = (moved(h) - moved(-h)) / (2.0 * h);  // exact to O(h^2)
+        EXPECT_NEAR(-de, f.dot(dx), 1e-6 * fmax) << "body " << body << " mode " << mode;
+      }
+    }
+  }
+}
+
+// General (deforming) nodal perturbations. Finding:
+//  - triangle_contact_conservative equals -dE/dx in every coordinate
+//    (tolerance 1e-6 of the max force; observed at most 4e-9);
+//  - Munjiza's nodal forces differ from -dE/dx by exactly
+//    E_ct*grad(lambda^t_b) on target nodes and E_tc*grad(lambda^c_a) on
+//    contactor nodes (E_ct = Ep*int phi_t, E_tc = Ep*int phi_c over Omega).
+TEST(ContactKernel, EnergyDerivativeAllNodes) {
+  const double h = 1e-7;
+  for (const V12& x : random_overlaps(100, 16)) {
+    const V12 fd = fd_force(x, 1.0, h);
+    const V12 fcons = forces(x, 1.0, Form::conservative);
+    const double fmax = max_abs(fcons);
+    EXPECT_LE(max_abs(fcons - fd), 1e-6 * fmax);
+
+    Tri c, t;
+    unpack(x, c, t);
+    const Tri gc = detail::bary_gradients(c), gt = detail::bary_gradients(t);
+    const detail::Polygon omega = detail::intersect(c, t, gt);
+    const double e_ct = detail::potential_integral(omega, t, gt);
+    const double e_tc = detail::potential_integral(omega, c, gc);
+    const V12 predicted = pack(e_tc * gc, e_ct * gt);
+    const V12 diff = forces(x, 1.0, Form::munjiza) - fcons;
+    EXPECT_LE(max_abs(diff - predicted), 1e-12 * fmax);
+    EXPECT_GT(max_abs(diff), 1e-3 * fmax);  // really not the gradient
+  }
+}
+
+// How large the non-conservative part is: a contactor face (height h = 1)
+// pushed flat into a target face by depth d. The relative mismatch between
+// Munjiza's nodal forces and -dE/dx is proportional to d/h (measured
+// 0.64 d/h; Jacobian asymmetry 1.5 d/h), so at the penetrations a proper
+// penalty allows (d/h ~ 1e-3) it is ~1e-3 of the contact force. Its power is
+// E_ct * (dA_t/dt)/A_t + E_tc * (dA_c/dt)/A_c: contact energy times the
+// volumetric strain rate. Asserted: 0.5 d/h < mismatch < 0.8 d/h.
+TEST(ContactKernel, NonConservativePartScalesWithDepth) {
+  const Tri t = flat_target();
+  for (double d : {1e-4, 1e-3, 1e-2, 1e-1}) {
+    Tri c;
+    c << -0.5, 0.7, 0.1, -d, -d, 1.0 - d;
+    const V12 x = pack(c, t);
+    const V12 fm = forces(x, 1.0, Form::munjiza), fc = forces(x, 1.0, Form::conservative);
+    const double ratio = max_abs(fm - fc) / max_abs(fc);
+    EXPECT_GT(ratio, 0.5 * d);
+    EXPECT_LT(ratio, 0.8 * d);
+  }
+}
+
+// No potential exists for Munjiza's nodal forces: the Jacobian of any
+// gradient field is symmetric, and Munjiza's is not (asymmetry 0.03-0.5 of
+// its norm for these overlaps). The conservative form's Jacobian is
+// symmetric to the finite-difference error (tolerance 1e-6; observed 4e-9).
+TEST(ContactKernel, MunjizaJacobianNotSymmetric) {
+  const double h = 1e-7;
+  for (const V12& x : random_overlaps(20, 17)) {
+    const M12 jm = fd_jacobian(x, 1.0, Form::munjiza, h);
+    const M12 jc = fd_jacobian(x, 1.0, Form::conservative, h);
+    EXPECT_GT((jm - jm.transpose()).norm(), 1e-3 * jm.norm());
+    EXPECT_LT((jc - jc.transpose()).norm(), 1e-6 * jc.norm());
+  }
+}
+
+// Objectivity: rotating (and translating) the whole configuration rotates
+// the nodal forces; energy and overlap area are invariant (1e-12 relative).
+TEST(ContactKernel, RotationCovariance) {
+  std::mt19937 gen(18);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const V12& x : random_overlaps(200, 19)) {
+    Tri c, t;
+    unpack(x, c, t);
+    const Eigen::Matrix2d q = rotation(M_PI * u(gen));
+    const Vec2 shift(u(gen), u(gen));
+    const Tri cr = (q * c).colwise() + shift, tr = (q * t).colwise() + shift;
+    for (Form form : {Form::munjiza, Form::conservative}) {
+      const ContactResult r = eval(x, 1.0, form);
+      const ContactResult rr = eval(pack(cr, tr), 1.0, form);
+      const double fmax = max_abs(pack(r.force_c, r.force_t));
+      EXPECT_LE(max_abs(pack(rr.force_c - q * r.force_c, rr.force_t - q * r.force_t)), 1e-12 * fmax);
+      EXPECT_NEAR(rr.energy, r.energy, 1e-12 * r.energy);
+      EXPECT_NEAR(rr.overlap_area, r.overlap_area, 1e-12 * r.overlap_area);
+    }
+  }
+}
+
+// Node order: a clockwise-numbered triangle gives the same physical forces
+// (the kernel reorders it), and swapping the roles of contactor and target
+// swaps the forces.
+TEST(ContactKernel, OrientationAndRoleIndependent) {
+  for (const V12& x : random_overlaps(50, 20)) {
+    Tri c, t;
+    unpack(x, c, t);
+    Tri cw;
+    cw << c.col(0), c.col(2), c.col(1);
+    const ContactResult r = triangle_contact(c, t, 1.0);
+    const ContactResult rw = triangle_contact(cw, t, 1.0);
+    const ContactResult rs = triangle_contact(t, c, 1.0);
+    const double fmax = max_abs(pack(r.force_c, r.force_t));
+    Tri fcw;
+    fcw << rw.force_c.col(0), rw.force_c.col(2), rw.force_c.col(1);
+    EXPECT_LE(max_abs(pack(fcw - r.force_c, rw.force_t - r.force_t)), 1e-14 * fmax);
+    EXPECT_LE(max_abs(pack(rs.force_t - r.force_c, rs.force_c - r.force_t)), 1e-13 * fmax);
+    EXPECT_NEAR(rs.energy, r.energy, 1e-13 * r.energy);
+  }
+}
+
+// Zero interaction without overlap: far apart; boxes overlapping but
+// triangles not (separating axis); sharing a whole edge, as two elements do
+// once their joint has broken; touching at a vertex.
+TEST(ContactKernel, NoOverlapGivesZero) {
+  Tri t;
+  t << 0.0, 1.0, 0.0, 0.0, 0.0, 1.0;
+  std::vector<Tri> others;
+  Tri c;
+  c << 5.0, 6.0, 5.0, 5.0, 5.0, 6.0;  // far
+  others.push_back(c);
+  c << 1.0, 1.0, 0.6, 0.6, 1.0, 1.0;  // in t's box, beyond the hypotenuse
+  others.push_back(c);
+  c << 1.0, 1.0, 0.0, 0.0, 1.0, 1.0;  // shares the hypotenuse, other side
+  others.push_back(c);
+  c << 0.0, 0.0, -1.0, 0.0, 1.0, 0.0;  // shares the edge x = 0, other side
+  others.push_back(c);
+  c << 1.0, 2.0, 1.0, 0.0, 0.0, 1.0;  // touches at vertex (1,0)
+  others.push_back(c);
+  for (const Tri& o : others) {
+    for (const ContactResult& r : {triangle_contact(o, t, 1e10), triangle_contact(t, o, 1e10)}) {
+      EXPECT_FALSE(r.touching);
+      EXPECT_EQ(r.overlap_area, 0.0);
+      EXPECT_EQ(r.energy, 0.0);
+      EXPECT_EQ(max_abs(pack(r.force_c, r.force_t)), 0.0);
+    }
+  }
+}
+
+// Penetration scaling. A vertex pushed into a face: both edge integrals are
+// homogeneous in d about the vertex, so F ~ d^2 and E ~ d^3 exactly while
+// the overlap stays in one sub-triangle (ratio for 2d: 4 and 8, 1e-10). A
+// face pushed flat into a face: F ~ d (ratio -> 2 as d -> 0; the corners
+// take off O(d^2)). The force grows strictly with depth until the target's
+// face reaches the contactor's centroid (d = height/3); beyond it Munjiza's
+// force stays flat and then falls (property of phi = 3 min lambda: the
+// penalty must keep penetrations well below a third of an element).
+TEST(ContactKernel, ForceGrowsWithPenetration) {
+  const Tri t = flat_target();
+  auto vertex_into_face = [](double d) {
+    Tri c;
+    c << 0.1, 0.8, -0.4, -d, 0.6 - d, 0.9 - d;
+    return c;
+  };
+  auto face_into_face = [](double d) {
+    Tri c;
+    c << -0.5, 0.5, 0.1, -d, -d, 1.0 - d;
+    return c;
+  };
+  for (double d : {1e-4, 1e-3, 1e-2}) {
+    const ContactResult r1 = triangle_contact(vertex_into_face(d), t, 1.0);
+    const ContactResult r2 = triangle_contact(vertex_into_face(2 * d), t, 1.0);
+    EXPECT_NEAR(r2.normal_force / r1.normal_force, 4.0, 1e-10);
+    EXPECT_NEAR(r2.energy / r1.energy, 8.0, 1e-10);
+    const ContactResult s1 = triangle_contact(face_into_face(d), t, 1.0);
+    const ContactResult s2 = triangle_contact(face_into_face(2 * d), t, 1.0);
+    EXPECT_LT(s2.normal_force / s1.normal_force, 2.0 + 1e-12);
+    EXPECT_GT(s2.normal_force / s1.normal_force, 2.0 - 10.0 * d);
+    // Flat face contact with a symmetric contactor pushes straight up.
+    EXPECT_NEAR(s1.normal.x(), 0.0, 1e-12);
+    EXPECT_GT(s1.normal.y(), 0.0);
+  }
+  double prev = 0.0;
+  for (int i = 1; i <= 33; ++i) {
+    const double d = 0.01 * i;  // contactor height 1: centroid at d = 1/3
+    const double f = triangle_contact(face_into_face(d), t, 1.0).normal_force;
+    EXPECT_GT(f, prev);
+    prev = f;
+  }
+  const double f_plateau = triangle_contact(face_into_face(0.34), t, 1.0).normal_force;
+  EXPECT_NEAR(triangle_contact(face_into_face(0.45), t, 1.0).normal_force, f_plateau, 1e-12);
+  EXPECT_LT(triangle_contact(face_into_face(0.6), t, 1.0).normal_force, f_plateau);
+  // Force is linear in the penalty.
+  const ContactResult a = triangle_contact(face_into_face(0.01), t, 1.0);
+  const ContactResult b = triangle_contact(face_into_face(0.01), t, 7.0e10);
+  EXPECT_NEAR(b.normal_force / a.normal_force, 7.0e10, 1e-4);
+}
+
+// Flat face contact: the traction on c's bottom edge is Ep*phi_t = Ep*3d/2
+// (phi_t = 3*depth/height, height 2) over the unit-long edge, plus the
+// reaction of t's face inside c, whose phi_c is 3*d/height_c: closed form
+// for the resultant, up to the O(d^2) corners.
+TEST(ContactKernel, FlatFaceClosedForm) {
+  const Tri t = flat_target();
+  const double d = 1e-5;
+  Tri c;
+  c << -0.5, 0.5, 0.0, -d, -d, 1.0 - d;  // base 1, height 1
+  const ContactResult r = triangle_contact(c, t, 1.0);
+  const double expected = 1.0 * 3.0 * d / 2.0 + 1.0 * 3.0 * d / 1.0;
+  EXPECT_NEAR(r.normal_force, expected, 10.0 * d * d);
+  EXPECT_NEAR(r.overlap_area, d, 2.0 * d * d);
+}
+
+// Coulomb friction: opposes the relative tangential velocity, bounded by
+// mu*|F_n| and approaching it for |v_tau| >> slip_velocity_scale, linear in
+// v_tau below it, zero without relative motion (common translation),
+// equal and opposite with zero total torque, never does positive work.
+TEST(ContactKernel, FrictionOpposesSlidingAndIsBounded) {
+  const Tri t = flat_target();
+  Tri c;
+  c << -0.5, 0.5, 0.1, -0.01, -0.01, 0.99;
+  const double mu = 0.3, vs = 1e-3, penalty = 7e10;
+  const ContactResult r0 = triangle_contact(c, t, penalty);
+  const Vec2 fn = r0.force_c.rowwise().sum();
+  for (double speed : {1e-6, 1e-4, 1e-3, 1e-1, 10.0}) {
+    for (double sign : {-1.0, 1.0}) {
+      Tri vc = Tri::Zero(), vt = Tri::Zero();
+      vc.row(0).setConstant(sign * speed);  // c slides along the face
+      vc.row(1).setConstant(-0.2);          // normal approach: not friction
+      const ContactResult r = triangle_contact_friction(c, t, vc, vt, penalty, mu, vs);
+      const Vec2 ff = r.force_c.rowwise().sum() - fn;  // friction part on c
+      EXPECT_LT(ff.x() * sign, 0.0);
+      EXPECT_NEAR(ff.y(), 0.0, 1e-12 * fn.norm());
+      EXPECT_LE(ff.norm(), mu * fn.norm() * (1.0 + 1e-14));
+      const double expected = mu * fn.norm() * speed / std::sqrt(speed * speed + vs * vs);
+      EXPECT_NEAR(ff.norm(), expected, 1e-12 * mu * fn.norm());
+      EXPECT_LE(total_force(r).norm(), 1e-12 * fn.norm());
+      EXPECT_LE(std::abs(total_torque(c, t, r, Vec2(1.0, 2.0))), 1e-11 * fn.norm());
+      EXPECT_LT(r.friction_power, 0.0);
+      EXPECT_NEAR(r.friction_power, -ff.norm() * speed, 1e-12 * ff.norm() * speed);
+    }
+  }
+  // Both bodies translating together: no friction.
+  Tri v;
+  v.row(0).setConstant(3.0);
+  v.row(1).setConstant(-1.0);
+  const ContactResult same = triangle_contact_friction(c, t, v, v, penalty, mu, vs);
+  EXPECT_LE(max_abs(pack(same.force_c - r0.force_c, same.force_t - r0.force_t)), 1e-13 * fn.norm());
+  EXPECT_EQ(same.friction_power, 0.0);
+  // The target moving instead of the contactor: friction on c follows it.
+  Tri vt = Tri::Zero();
+  vt.row(0).setConstant(1.0);
+  const ContactResult moving_t = triangle_contact_friction(c, t, Tri::Zero(), vt, penalty, mu, vs);
+  EXPECT_GT(moving_t.force_c.rowwise().sum().x(), 0.0);
+  // Plain Coulomb limit (slip_velocity_scale = 0): |f| = mu |F_n| exactly.
+  Tri vc = Tri::Zero();
+  vc.row(0).setConstant(1e-9);
+  const ContactResult coulomb = triangle_contact_friction(c, t, vc, Tri::Zero(), penalty, mu, 0.0);
+  EXPECT_NEAR((coulomb.force_c.rowwise().sum() - fn).norm(), mu * fn.norm(), 1e-12 * fn.norm());
+  // No contact, no friction.
+  Tri far = c;
+  far.row(1).array() += 5.0;
+  const ContactResult none = triangle_contact_friction(far, t, vc, Tri::Zero(), penalty, mu, vs);
+  EXPECT_FALSE(none.touching);
+  EXPECT_EQ(max_abs(pack(none.force_c, none.force_t)), 0.0);
+}
+
+// Friction on a random oblique overlap: it is tangential to the contact
+// normal, opposes the tangential relative velocity at the overlap centroid,
+// and keeps momentum and angular momentum.
+TEST(ContactKernel, FrictionRandomConfigurations) {
+  std::mt19937 gen(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const V12& x : random_overlaps(100, 22)) {
+    Tri c, t;
+    unpack(x, c, t);
+    Tri vc, vt;
+    for (int i = 0; i < 3; ++i) {
+      vc.col(i) = Vec2(u(gen), u(gen));
+      vt.col(i) = Vec2(u(gen), u(gen));
+    }
+    const double mu = 0.5;
+    const ContactResult r0 = triangle_contact(c, t, 1.0);
+    const ContactResult r = triangle_contact_friction(c, t, vc, vt, 1.0, mu, 0.1);
+    const Vec2 ff = r.force_c.rowwise().sum() - r0.force_c.rowwise().sum();
+    EXPECT_NEAR(ff.dot(r0.normal), 0.0, 1e-12 * r0.normal_force);
+    EXPECT_LE(ff.norm(), mu * r0.normal_force * (1.0 + 1e-14));
+    EXPECT_LE(total_force(r).norm(), 1e-12 * r0.normal_force);
+    EXPECT_LE(std::abs(total_torque(c, t, r, Vec2::Zero())), 1e-11 * r0.normal_force);
+    EXPECT_LE(r.friction_power, 0.0);
+    // Interpolated relative velocity at the centroid, tangential part.
+    const auto lc = detail::bary3(c, detail::bary_gradients(c), r.centroid);
+    const auto lt = detail::bary3(t, detail::bary_gradients(t), r.centroid);
+    EXPECT_GE(lc.minCoeff(), -1e-12);  // centroid of Omega lies in both
+    EXPECT_GE(lt.minCoeff(), -1e-12);
+    const Vec2 vrel = vc * lc - vt * lt;
+    const Vec2 vtau = vrel - vrel.dot(r0.normal) * r0.normal;
+    EXPECT_LE(ff.dot(vtau), 0.0);
+    EXPECT_NEAR(std::abs(ff.dot(vtau)), ff.norm() * vtau.norm(), 1e-12 * (1.0 + ff.norm() * vtau.norm()));
+  }
+}
+
+// compute_energy = false changes nothing but the energy.
+TEST(ContactKernel, EnergyOptional) {
+  for (const V12& x : random_overlaps(50, 23)) {
+    Tri c, t;
+    unpack(x, c, t);
+    const ContactResult a = triangle_contact(c, t, 3.0);
+    const ContactResult b = triangle_contact(c, t, 3.0, false);
+    EXPECT_EQ(b.energy, 0.0);
+    EXPECT_GT(a.energy, 0.0);
+    EXPECT_EQ(max_abs(pack(a.force_c - b.force_c, a.force_t - b.force_t)), 0.0);
+    EXPECT_EQ(a.overlap_area, b.overlap_area);
+    EXPECT_EQ((a.centroid - b.centroid).norm(), 0.0);
+  }
+}
