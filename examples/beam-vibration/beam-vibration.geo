@@ -1,45 +1,40 @@
-// beam-vibration.geo -- clamped-clamped glass beam, first bending frequency
-// (CASES.md, "Closed-form checks": f1 = 4.730^2/(2 pi L^2) sqrt(EI/(rho A)),
-// about 27.2 Hz for this 2 m x 20 mm glass beam, 27.8 Hz with E/(1-nu^2)).
-// Same beam as the paper's Sec. 4.1 (C1-C3) but without projectile/supports.
+// beam-vibration.geo -- clamped-clamped glass beam of CASES.md (closed-form
+// checks): 2 m x 20 mm, first bending frequency f1 = 4.730^2/(2 pi L^2)
+// sqrt(E I/(rho A)) = 27.2 Hz in plane stress.
 //
-// Beam 2 m x 20 mm (x 0..2, y 0..0.02), SI units (m), 2D, linear triangles,
-// irregular (Delaunay) mesh of about lc. With lc = 5 mm: 4 elements through
-// the depth, about 3,900 triangles. Coarse variant: beam-vibration-coarse.geo.
+// Structured triangles (transfinite, alternating diagonals): ny layers through
+// the depth. Constant-strain triangles are stiff in bending (a piecewise
+// constant axial strain through the depth); 8 layers keep that error near 1%.
 //
 // Physical names:
-//   Surface "beam"       : the beam (glass)
-//   Curve   "left"       : end face x = 0  (clamped)
-//   Curve   "right"      : end face x = 2  (clamped)
-//   Curve   "top"        : y = 0.02
-//   Curve   "bottom"     : y = 0
-//   Point   "mid_bottom" : (1, 0), a mesh node at mid-span on the bottom
-//   Point   "mid_top"    : (1, 0.02), a mesh node at mid-span on the top
-// (The two physical points are written as 1-node elements, gmsh type 15.)
-
-DefineConstant[ lc = {5e-3, Name "lc"} ];   // element size [m]
+//   Surface "beam"               : the glass beam
+//   Curve   "left", "right"      : clamped ends x = 0 and x = L
+//   Curve   "top", "bottom"      : faces y = H and y = 0
+//   Point   "mid_bottom"/"mid_top": mid-span points on the faces
+DefineConstant[ nx = {100, Name "nx"} ];  // columns per half span
+DefineConstant[ ny = {8, Name "ny"} ];    // layers through the depth
 
 L = 2.0;    // span  [m]
 H = 0.02;   // depth [m]
 
-Point(1) = {0,   0, 0, lc};
-Point(2) = {L/2, 0, 0, lc};   // mid-span, bottom
-Point(3) = {L,   0, 0, lc};
-Point(4) = {L,   H, 0, lc};
-Point(5) = {L/2, H, 0, lc};   // mid-span, top
-Point(6) = {0,   H, 0, lc};
+Point(1) = {0,   0, 0};
+Point(2) = {L/2, 0, 0};
+Point(3) = {L,   0, 0};
+Point(4) = {L,   H, 0};
+Point(5) = {L/2, H, 0};
+Point(6) = {0,   H, 0};
 
-Line(1) = {1, 2};   // bottom, left half
-Line(2) = {2, 3};   // bottom, right half
-Line(3) = {3, 4};   // right end
-Line(4) = {4, 5};   // top, right half
-Line(5) = {5, 6};   // top, left half
-Line(6) = {6, 1};   // left end
+Line(1) = {1, 2};  Line(2) = {2, 3};  Line(3) = {3, 4};
+Line(4) = {4, 5};  Line(5) = {5, 6};  Line(6) = {6, 1};  Line(7) = {2, 5};
 
-Curve Loop(1) = {1, 2, 3, 4, 5, 6};
-Plane Surface(1) = {1};
+Curve Loop(1) = {1, 7, 5, 6};  Plane Surface(1) = {1};
+Curve Loop(2) = {2, 3, 4, -7}; Plane Surface(2) = {2};
+Transfinite Curve{1, 2, 4, 5} = nx + 1;
+Transfinite Curve{3, 6, 7} = ny + 1;
+Transfinite Surface{1} Alternate;
+Transfinite Surface{2} Alternate;
 
-Physical Surface("beam") = {1};
+Physical Surface("beam") = {1, 2};
 Physical Curve("left") = {6};
 Physical Curve("right") = {3};
 Physical Curve("top") = {4, 5};
@@ -47,6 +42,5 @@ Physical Curve("bottom") = {1, 2};
 Physical Point("mid_bottom") = {2};
 Physical Point("mid_top") = {5};
 
-Mesh.Algorithm = 5;          // Delaunay: irregular triangles
 Mesh.ElementOrder = 1;
 Mesh.RecombineAll = 0;

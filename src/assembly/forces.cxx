@@ -18,60 +18,55 @@ struct EnergyParts {
   PetscInt  broken = 0, damaged = 0;
 };
 
-// Element loop. energy/damping power are accumulated only when asked.
-void element_loop(FDem fd, const PetscScalar *u, PetscScalar *f, EnergyParts *acc)
+// Element loop over the owned cells. Energy and damping power are summed for the caller.
+void element_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restrict f, EnergyParts *acc)
 {
-  const PetscInt *en = fd->elem_nodes.data();
-  const PetscReal *X = fd->node_X.data(), *Xinv = fd->elem_X0inv.data(), *V = fd->elem_volume.data();
-  const PetscInt *nu = fd->node_u.data(), *nv = fd->node_v.data(), *reg = fd->elem_region.data();
+  const PetscInt  *uo = fd->elem_uoff.data(), *vo = fd->elem_voff.data(), *reg = fd->elem_region.data();
+  const PetscReal *X = fd->elem_Xref.data(), *Xinv = fd->elem_X0inv.data(), *V = fd->elem_volume.data();
   const fdem::Region *regions = fd->regions.data();
   PetscReal dp = 0, W = 0;
   for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
     NodeMat<kDim> x, v, fe = NodeMat<kDim>::Zero();
     for (int k = 0; k < nen; ++k) {
-      const PetscInt n = en[nen * e + k];
+      const PetscInt a = nen * e + k;
       for (int d = 0; d < kDim; ++d) {
-        x(d, k) = X[kDim * n + d] + u[nu[n] + d];
-        v(d, k) = u[nv[n] + d];
+        x(d, k) = X[kDim * a + d] + u[uo[a] + d];
+        v(d, k) = u[vo[a] + d];
       }
     }
     const Eigen::Map<const Mat<kDim>> X0inv(Xinv + kDim * kDim * e);
     const kernels::ElementResult r = kernels::simplex_forces<kDim>(x, v, X0inv, V[e], regions[reg[e]].elastic, fe);
     dp += r.damping_power;
     W += r.strain_energy;
-    for (int k = 0; k < nen; ++k) {
-      const PetscInt n = en[nen * e + k];
-      for (int d = 0; d < kDim; ++d) f[nu[n] + d] += fe(d, k);
-    }
+    for (int k = 0; k < nen; ++k)
+      for (int d = 0; d < kDim; ++d) f[uo[nen * e + k] + d] += fe(d, k);
   }
   if (acc) { acc->elastic += W; acc->damping_power += dp; }
 }
 
-inline void gather_joint(FDem fd, const PetscScalar *u, PetscInt j, kernels::Vec2 x[4])
+inline void gather_joint(const Joints &J, const PetscScalar *u, PetscInt j, kernels::Vec2 x[4])
 {
-  const PetscInt *jn = &fd->joints.nodes[4 * j];
-  for (int i = 0; i < 4; ++i) {
-    const PetscInt n = jn[i];
-    x[i] = kernels::Vec2(fd->node_X[kDim * n] + u[fd->node_u[n]], fd->node_X[kDim * n + 1] + u[fd->node_u[n] + 1]);
-  }
+  const PetscInt  *o = &J.uoff[4 * j];
+  const PetscReal *X = &J.Xref[8 * j];
+  for (int i = 0; i < 4; ++i) x[i] = kernels::Vec2(X[2 * i] + u[o[i]], X[2 * i + 1] + u[o[i] + 1]);
 }
 
-void joint_loop(FDem fd, const PetscScalar *u, PetscScalar *f, EnergyParts *acc)
+void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restrict f, EnergyParts *acc)
 {
   const Joints &J = fd->joints;
   const PetscInt nj = J.size();
+  const fdem::Region *regions = fd->regions.data();
   for (PetscInt j = 0; j < nj; ++j) {
     const PetscReal *D = &J.damage[2 * j];
     if (D[0] >= 1.0 && D[1] >= 1.0) continue; // broken: contact only
     kernels::Vec2 x[4], fj[4] = {kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero()};
-    gather_joint(fd, u, j, x);
-    const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
-    const kernels::Joint2DResult r = kernels::joint_forces_2d(x, J.area[j], D, m, J.scales[j], fj);
+    gather_joint(J, u, j, x);
+    const kernels::Joint2DResult r = kernels::joint_forces_2d(x, J.area[j], D, regions[J.region[j]].cohesive, J.scales[j], fj);
     if (acc) acc->joint_elastic += r.energy;
-    const PetscInt *jn = &J.nodes[4 * j];
+    const PetscInt *o = &J.uoff[4 * j];
     for (int i = 0; i < 4; ++i) {
-      f[fd->node_u[jn[i]]] += fj[i].x();
-      f[fd->node_u[jn[i]] + 1] += fj[i].y();
+      f[o[i]] += fj[i].x();
+      f[o[i] + 1] += fj[i].y();
     }
   }
 }
@@ -102,15 +97,18 @@ PetscErrorCode AssembleForcesLocal(FDem fd, Vec Uloc, Vec Floc, PetscReal *dampi
 }
 
 // After an accepted step: damage never decreases (METHOD Sec. 4).
-PetscErrorCode CommitDamage(FDem fd, Vec U)
+// local_positions_current: fd->Uloc already holds the positions of U (the
+// central-difference step evaluated its forces there), so no scatter is needed.
+PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
 {
   const PetscScalar *u;
   Joints            &J = fd->joints;
+  Vec                Ul = fd->alias_local ? U : fd->Uloc;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
-  PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
-  PetscCall(VecGetArrayRead(fd->Uloc, &u));
+  if (!fd->alias_local && !local_positions_current) PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
+  PetscCall(VecGetArrayRead(Ul, &u));
   const PetscInt nj = J.size();
   for (PetscInt j = 0; j < nj; ++j) {
     const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
@@ -118,13 +116,13 @@ PetscErrorCode CommitDamage(FDem fd, Vec U)
     PetscReal *D = &J.damage[2 * j];
     if (D[0] >= 1.0 && D[1] >= 1.0) continue;
     kernels::Vec2 x[4];
-    gather_joint(fd, u, j, x);
+    gather_joint(J, u, j, x);
     PetscReal trial[2];
     kernels::joint_damage_2d(x, D, m, J.scales[j], trial);
     D[0] = std::max(D[0], trial[0]);
     D[1] = std::max(D[1], trial[1]);
   }
-  PetscCall(VecRestoreArrayRead(fd->Uloc, &u));
+  PetscCall(VecRestoreArrayRead(Ul, &u));
   PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

@@ -142,6 +142,18 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(PetscOptionsString("-fdem_mesh", "Mesh: gmsh .geo (meshed at set-up) or .msh file", "FDemSetMeshFile", fd->mesh_file, fd->mesh_file, sizeof fd->mesh_file, nullptr));
   PetscCall(PetscOptionsReal("-fdem_mesh_size_factor", "Scale every mesh size of a .geo (gmsh Mesh.MeshSizeFactor) (-)", "FDemSetUp", fd->mesh_size_factor, &fd->mesh_size_factor, nullptr));
   PetscCall(PetscOptionsReal("-fdem_mesh_size_max", "Largest element size of a .geo, 0: as the file says (m)", "FDemSetUp", fd->mesh_size_max, &fd->mesh_size_max, nullptr));
+  {
+    char    *kv[32];
+    PetscInt nkv = 32;
+    PetscCall(PetscOptionsStringArray("-fdem_mesh_parameters", "name=value,...: values of the .geo's DefineConstant parameters", "FDemSetUp", kv, &nkv, &set));
+    if (set) {
+      fd->mesh_parameters.clear();
+      for (PetscInt i = 0; i < nkv; ++i) {
+        fd->mesh_parameters.push_back(kv[i]);
+        PetscCall(PetscFree(kv[i]));
+      }
+    }
+  }
   PetscCheck(fd->mesh_size_factor > 0 && fd->mesh_size_max >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_mesh_size_factor must be > 0 and -fdem_mesh_size_max >= 0");
   PetscCall(PetscOptionsBool("-fdem_plane_strain", "2D plane strain instead of plane stress", "FDemSetUp", fd->plane_strain, &fd->plane_strain, nullptr));
   PetscCall(PetscOptionsReal("-fdem_thickness", "Out-of-plane thickness t of the 2D model (m)", "FDemSetUp", fd->thickness, &fd->thickness, nullptr));

@@ -58,6 +58,9 @@ struct Joints {
   std::vector<PetscReal> area;       // L0 * thickness / 2: weight of each end point
   std::vector<kernels::JointScales> scales;
   std::vector<PetscReal> damage;     // committed damage, 2 per joint
+  // Hot-loop copies: local-vector offsets of the 4 nodes' displacements and their reference coordinates.
+  std::vector<PetscInt>  uoff;       // 4 per joint
+  std::vector<PetscReal> Xref;       // 8 per joint
   PetscInt size() const { return (PetscInt)region.size(); }
 };
 
@@ -73,6 +76,7 @@ struct _p_FDem {
   char      mesh_file[PETSC_MAX_PATH_LEN] = "";
   char      output_dir[PETSC_MAX_PATH_LEN] = "output";
   PetscReal mesh_size_factor = 1.0, mesh_size_max = 0.0;
+  std::vector<std::string> mesh_parameters; // name=value for .geo DefineConstant parameters
   PetscBool plane_strain = PETSC_FALSE;
   PetscReal thickness = 1.0;
   PetscReal gravity[3] = {0, 0, 0};
@@ -89,6 +93,7 @@ struct _p_FDem {
   // ---- mesh (after set-up) ----
   DM        dm = nullptr;            // distributed DMPlex with the state section
   PetscBool setup_called = PETSC_FALSE;
+  PetscBool alias_local = PETSC_FALSE; // one rank, local and global layouts equal: no scatter needed
   PetscInt  n_cells = 0, n_owned_cells = 0, n_joints_global = 0, n_cells_global = 0;
   // Nodes: every local node (cell node of a fracturing region or shared vertex).
   std::vector<PetscInt>  node_u;     // local-vector offset of the node's displacement
@@ -101,6 +106,9 @@ struct _p_FDem {
   std::vector<PetscInt>  elem_region;
   std::vector<PetscInt>  elem_point; // DMPlex cell point
   std::vector<PetscReal> elem_key;   // reference centroid: partition-independent identity
+  // Hot-loop copies: local-vector offsets of each node's displacement and velocity, reference coordinates.
+  std::vector<PetscInt>  elem_uoff, elem_voff; // kDim+1 per element
+  std::vector<PetscReal> elem_Xref;            // kDim*(kDim+1) per element
   fdem::Joints joints;
   // Owned points of the global vector: offset (into the local part of the global vector) and dofs per field.
   std::vector<PetscInt>  gpoint_off, gpoint_n;
@@ -144,7 +152,7 @@ PetscErrorCode BuildDiscretisation(FDem);
 PetscErrorCode ComputeMass(FDem);
 PetscErrorCode ComputeCriticalTimeStep(FDem);
 PetscErrorCode AssembleForcesLocal(FDem, Vec Uloc, Vec Floc, PetscReal *damping_power);
-PetscErrorCode CommitDamage(FDem, Vec U);
+PetscErrorCode CommitDamage(FDem, Vec U, bool local_positions_current);
 PetscErrorCode LocateProbes(FDem);
 PetscErrorCode ProbeValues(FDem, const Probe &, const PetscScalar *ulocal, PetscReal disp[], PetscReal vel[]);
 PetscErrorCode OutputOpen(FDem);

@@ -116,7 +116,7 @@ inline JointTraction joint_traction(double delta, double slip, double committed_
   D        = std::min(1.0, std::max(D, committed_damage));
   t.damage = D;
   if (D >= 1.0) return t;
-  const double zD = softening_z(D, m.curve);
+  const double zD = D > 0 ? softening_z(D, m.curve) : 1.0; // z(0) = 1: skip exp/pow for intact joints
   if (delta < 0) {
     t.normal = 2.0 * m.tensile_strength * delta / j.delta_p; // compressive penalty
     t.energy = m.tensile_strength * delta * delta / j.delta_p;

@@ -239,6 +239,22 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     J.scales.push_back(kernels::joint_scales(fd->regions[r].cohesive, L0));
     J.damage.insert(J.damage.end(), {0.0, 0.0});
   }
+  // Contiguous copies for the force loops (no double indirection per node).
+  fd->elem_uoff.resize(nen * fd->n_cells);
+  fd->elem_voff.resize(nen * fd->n_cells);
+  fd->elem_Xref.resize(kDim * nen * fd->n_cells);
+  for (PetscInt i = 0; i < nen * fd->n_cells; ++i) {
+    const PetscInt n = fd->elem_nodes[i];
+    fd->elem_uoff[i] = fd->node_u[n];
+    fd->elem_voff[i] = fd->node_v[n];
+    for (int d = 0; d < kDim; ++d) fd->elem_Xref[kDim * i + d] = fd->node_X[kDim * n + d];
+  }
+  J.uoff.resize(J.nodes.size());
+  J.Xref.resize(kDim * J.nodes.size());
+  for (size_t i = 0; i < J.nodes.size(); ++i) {
+    J.uoff[i] = fd->node_u[J.nodes[i]];
+    for (int d = 0; d < kDim; ++d) J.Xref[kDim * i + d] = fd->node_X[kDim * J.nodes[i] + d];
+  }
   PetscInt nj = J.size();
   PetscCall(MPIU_Allreduce(&nj, &fd->n_joints_global, 1, MPIU_INT, MPI_SUM, comm));
 
@@ -321,6 +337,12 @@ PetscErrorCode BuildDiscretisation(FDem fd)
   PetscCall(DMRestoreGlobalVector(dm, &cg));
   PetscCall(VecRestoreArrayRead(coords, &xv));
 
+  {
+    PetscInt nl, ng;
+    PetscCall(PetscSectionGetStorageSize(ls, &nl));
+    ng = nglob;
+    fd->alias_local = (PetscBool)(size == 1 && nl == ng);
+  }
   PetscCall(DMCreateLocalVector(dm, &fd->Uloc));
   PetscCall(VecDuplicate(fd->Uloc, &fd->Floc));
   PetscCall(DMCreateGlobalVector(dm, &fd->Fglob));

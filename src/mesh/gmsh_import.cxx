@@ -6,6 +6,7 @@
 #include <gmsh.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <sstream>
 
 namespace fdem {
@@ -18,7 +19,7 @@ bool has_suffix(const std::string &s, const std::string &suf)
 }
 
 // Runs on rank 0 only: meshes (if .geo) and lists physical groups. Returns an error text or "".
-std::string gmsh_prepare(const std::string &file, const std::string &msh_out, double size_factor, double size_max,
+std::string gmsh_prepare(const std::string &file, const std::string &msh_out, double size_factor, double size_max, const std::vector<std::pair<std::string, double>> &params,
                          std::vector<std::pair<int, std::string>> *cells, std::vector<std::pair<int, std::string>> *faces, int *dim)
 {
   std::string err;
@@ -26,6 +27,8 @@ std::string gmsh_prepare(const std::string &file, const std::string &msh_out, do
     gmsh::initialize(0, nullptr, false);
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::option::setNumber("General.Verbosity", 2);
+    // .geo parameters declared with DefineConstant[ name = {value, Name "name"} ] take these values.
+    for (auto &p : params) gmsh::onelab::setNumber(p.first, {p.second});
     gmsh::open(file);
     std::string last;
     gmsh::logger::getLastError(last);
@@ -114,7 +117,15 @@ PetscErrorCode LoadMesh(FDem fd, DM *serial, std::vector<std::pair<int, std::str
   std::string err, cells, faces;
   int         dim = 0;
   if (rank == 0) {
-    err = gmsh_prepare(file, msh, fd->mesh_size_factor, fd->mesh_size_max, cell_names, face_names, &dim);
+    std::vector<std::pair<std::string, double>> params;
+    for (auto &kv : fd->mesh_parameters) {
+      const size_t eq = kv.find('=');
+      char *end = nullptr;
+      const double v = eq == std::string::npos ? 0 : std::strtod(kv.c_str() + eq + 1, &end);
+      if (eq == std::string::npos || !end || *end) err = "-fdem_mesh_parameters: expected name=value, got '" + kv + "'";
+      else params.push_back({kv.substr(0, eq), v});
+    }
+    if (err.empty()) err = gmsh_prepare(file, msh, fd->mesh_size_factor, fd->mesh_size_max, params, cell_names, face_names, &dim);
     cells = pack(*cell_names);
     faces = pack(*face_names);
   }

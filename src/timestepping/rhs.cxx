@@ -32,10 +32,13 @@ using namespace fdem;
 PetscErrorCode FDemComputeForces(FDem fd, PetscReal t, Vec U, Vec F)
 {
   PetscFunctionBeginUser;
-  PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
-  PetscCall(AssembleForcesLocal(fd, fd->Uloc, fd->Floc, &fd->last_damping_power));
-  PetscCall(VecZeroEntries(F));
-  PetscCall(DMLocalToGlobal(fd->dm, fd->Floc, ADD_VALUES, F));
+  if (fd->alias_local) PetscCall(AssembleForcesLocal(fd, U, F, &fd->last_damping_power));
+  else {
+    PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
+    PetscCall(AssembleForcesLocal(fd, fd->Uloc, fd->Floc, &fd->last_damping_power));
+    PetscCall(VecZeroEntries(F));
+    PetscCall(DMLocalToGlobal(fd->dm, fd->Floc, ADD_VALUES, F));
+  }
   PetscReal user_power = 0;
   if (fd->external_force) {
     // The host's forces, kept apart for their work: W = integral f . v dt.

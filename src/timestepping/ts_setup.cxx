@@ -69,7 +69,7 @@ PetscErrorCode FDemPostStep(TS ts)
   fd->external_work += 0.5 * h * (fd->prev_external_power + fd->last_external_power);
   fd->prev_damping_power  = fd->last_damping_power;
   fd->prev_external_power = fd->last_external_power;
-  PetscCall(CommitDamage(fd, U));
+  PetscCall(CommitDamage(fd, U, cd || fd->has_damping || fd->has_power)); // the last RHS saw these positions
   fd->steps_done++;
   PetscFunctionReturn(0);
 }
