@@ -51,9 +51,12 @@ inline void gather_joint(const Joints &J, const PetscScalar *u, PetscInt j, kern
   for (int i = 0; i < 4; ++i) x[i] = kernels::Vec2(X[2 * i] + u[o[i]], X[2 * i + 1] + u[o[i] + 1]);
 }
 
+// Also records each point's trial damage, which CommitDamage takes when this
+// evaluation was at the accepted positions.
+template <bool kEnergy>
 void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restrict f, EnergyParts *acc)
 {
-  const Joints &J = fd->joints;
+  Joints &J = fd->joints;
   const PetscInt nj = J.size();
   const fdem::Region *regions = fd->regions.data();
   for (PetscInt j = 0; j < nj; ++j) {
@@ -61,8 +64,10 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
     if (D[0] >= 1.0 && D[1] >= 1.0) continue; // broken: contact only
     kernels::Vec2 x[4], fj[4] = {kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero()};
     gather_joint(J, u, j, x);
-    const kernels::Joint2DResult r = kernels::joint_forces_2d(x, J.area[j], D, regions[J.region[j]].cohesive, J.scales[j], fj);
-    if (acc) acc->joint_elastic += r.energy;
+    const kernels::Joint2DResult r = kernels::joint_forces_2d<kEnergy>(x, J.area[j], D, regions[J.region[j]].cohesive, J.scales[j], fj);
+    if constexpr (kEnergy) acc->joint_elastic += r.energy;
+    J.trial[2 * j]     = r.damage[0];
+    J.trial[2 * j + 1] = r.damage[1];
     const PetscInt *o = &J.uoff[4 * j];
     for (int i = 0; i < 4; ++i) {
       f[o[i]] += fj[i].x();
@@ -88,7 +93,7 @@ PetscErrorCode AssembleForcesLocal(FDem fd, Vec Uloc, Vec Floc, PetscReal *dampi
   PetscCall(PetscLogFlops(180.0 * fd->n_owned_cells));
   PetscCall(PetscLogEventEnd(EV_Element, 0, 0, 0, 0));
   PetscCall(PetscLogEventBegin(EV_Joint, 0, 0, 0, 0));
-  joint_loop(fd, u, f, nullptr);
+  joint_loop<false>(fd, u, f, nullptr);
   PetscCall(PetscLogEventEnd(EV_Joint, 0, 0, 0, 0));
   PetscCall(VecRestoreArray(Floc, &f));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
@@ -107,9 +112,14 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
-  if (!fd->alias_local && !local_positions_current) PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
-  PetscCall(VecGetArrayRead(Ul, &u));
   const PetscInt nj = J.size();
+  if (local_positions_current) { // the last force evaluation computed the trial damage here
+    for (PetscInt i = 0; i < 2 * nj; ++i) J.damage[i] = std::max(J.damage[i], J.trial[i]);
+    PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
+    PetscFunctionReturn(0);
+  }
+  if (!fd->alias_local) PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
+  PetscCall(VecGetArrayRead(Ul, &u));
   for (PetscInt j = 0; j < nj; ++j) {
     const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
     if (!m.fracture()) continue;
@@ -141,7 +151,7 @@ PetscErrorCode FDemComputeEnergiesImpl(FDem fd, Vec U, FDemEnergies *E)
   PetscScalar *f;
   PetscCall(VecGetArray(fd->Floc, &f));
   element_loop(fd, u, f, &acc);
-  joint_loop(fd, u, f, &acc);
+  joint_loop<true>(fd, u, f, &acc);
   PetscCall(VecRestoreArray(fd->Floc, &f));
   const Joints &J = fd->joints;
   for (PetscInt j = 0; j < J.size(); ++j) {

@@ -164,6 +164,8 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(PetscOptionsReal("-fdem_softening_b", "Default softening curve b of z(D) (-)", "FDemSetUp", fd->softening.b, &fd->softening.b, nullptr));
   PetscCall(PetscOptionsReal("-fdem_softening_c", "Default softening curve c of z(D) (-)", "FDemSetUp", fd->softening.c, &fd->softening.c, nullptr));
   PetscCall(PetscOptionsBool("-fdem_allow_unstable_dt", "Run even if -ts_dt exceeds the estimated critical time step (warns instead)", "FDemSetUpTS", fd->allow_unstable_dt, &fd->allow_unstable_dt, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_dt_fraction", "Default time step as a fraction of the estimated critical step, when -ts_dt is not given (-)", "FDemSetUpTS", fd->dt_fraction, &fd->dt_fraction, nullptr));
+  PetscCheck(fd->dt_fraction > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_dt_fraction must be positive");
   PetscCall(PetscOptionsString("-fdem_output_dir", "Directory for history.csv, probes.csv, fields.h5/.xdmf", "FDemSetUp", fd->output_dir, fd->output_dir, sizeof fd->output_dir, nullptr));
   PetscCall(PetscOptionsInt("-fdem_history_interval", "Steps between rows of history.csv and probes.csv", "FDemSetUpTS", fd->history_interval, &fd->history_interval, nullptr));
   PetscCall(PetscOptionsInt("-fdem_progress_interval", "Steps between progress lines (0: none)", "FDemSetUpTS", fd->progress_interval, &fd->progress_interval, nullptr));
@@ -393,6 +395,8 @@ PetscErrorCode FDemView(FDem fd, PetscViewer viewer)
   }
   for (auto &b : fd->boundaries) {
     if (b.kind == BoundaryKind::clamped) PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: clamped\n", b.name.c_str()));
+    if (b.kind == BoundaryKind::fix_x || b.kind == BoundaryKind::fix_y)
+      PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: %s displacement held\n", b.name.c_str(), b.kind == BoundaryKind::fix_x ? "x" : "y"));
     if (b.kind == BoundaryKind::velocity) PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: velocity (%g, %g) m/s\n", b.name.c_str(), (double)b.velocity[0], (double)b.velocity[1]));
   }
   PetscCall(PetscViewerASCIIPrintf(viewer, "critical time step %.4e s (elements alone %.4e s, joints alone %.4e s)\n", (double)fd->critical_dt,

@@ -33,7 +33,8 @@ struct Region {
   kernels::CohesiveProperties cohesive;
 };
 
-enum class BoundaryKind { none, clamped, velocity };
+// clamped: all components held; fix_x / fix_y: one component held (symmetry planes, rollers).
+enum class BoundaryKind { none, clamped, velocity, fix_x, fix_y };
 
 // A boundary set: a gmsh physical curve (2D) or surface (3D).
 struct Boundary {
@@ -58,6 +59,7 @@ struct Joints {
   std::vector<PetscReal> area;       // L0 * thickness / 2: weight of each end point
   std::vector<kernels::JointScales> scales;
   std::vector<PetscReal> damage;     // committed damage, 2 per joint
+  std::vector<PetscReal> trial;      // trial damage of the last force evaluation, 2 per joint
   // Hot-loop copies: local-vector offsets of the 4 nodes' displacements and their reference coordinates.
   std::vector<PetscInt>  uoff;       // 4 per joint
   std::vector<PetscReal> Xref;       // 8 per joint
@@ -81,7 +83,7 @@ struct _p_FDem {
   PetscReal thickness = 1.0;
   PetscReal gravity[3] = {0, 0, 0};
   PetscBool allow_unstable_dt = PETSC_FALSE;
-  PetscReal dt_safety = 1.0;
+  PetscReal dt_fraction = 0.8; // default -ts_dt as a fraction of the critical step
   PetscInt  history_interval = 100, progress_interval = 1000;
   PetscReal output_interval = 0.0; // s; 0: no field output except at the end
   std::vector<PetscReal> output_times;

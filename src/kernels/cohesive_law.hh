@@ -66,6 +66,7 @@ struct CohesiveProperties {
 struct JointScales {
   double stiffness = 0;           // p/h: initial normal and tangential stiffness per unit area
   double delta_p = 0, delta_c = 0; // normal opening at peak and at rupture
+  double inv_delta_p = 0;          // 1/delta_p: the hot path multiplies
   double slip_p = 0, slip_c = 0;   // tangential analogues (used only when fs > 0)
 };
 
@@ -76,6 +77,7 @@ inline JointScales joint_scales(const CohesiveProperties &m, double h)
   if (m.fracture()) {
     j.delta_p = 2.0 * h * m.tensile_strength / m.penalty;
     j.delta_c = j.delta_p + m.softening_length();
+    j.inv_delta_p = 1.0 / j.delta_p;
     if (m.shear_strength > 0) {
       j.slip_p = 2.0 * h * m.shear_strength / m.penalty;
       j.slip_c = j.slip_p + m.fracture_energy / (m.shear_strength * m.z_integral);
@@ -97,16 +99,29 @@ inline double bond_shape_energy(double r) { return r * r * (1.0 - r / 3.0); }
 
 // Traction of one joint integration point for opening delta and slip s,
 // given the committed damage (from accepted steps only).
+// kEnergy = false skips the recoverable energy (force evaluations); true for energy output.
+template <bool kEnergy = true>
 inline JointTraction joint_traction(double delta, double slip, double committed_damage, const CohesiveProperties &m, const JointScales &j)
 {
   JointTraction t;
   if (!m.fracture()) { // unbreakable elastic glue
     t.normal = j.stiffness * delta;
     t.shear  = j.stiffness * slip;
-    t.energy = 0.5 * j.stiffness * (delta * delta + slip * slip);
+    if constexpr (kEnergy) t.energy = 0.5 * j.stiffness * (delta * delta + slip * slip);
     return t;
   }
   if (committed_damage >= 1.0) { t.damage = 1.0; return t; } // broken: contact only
+  const double r0 = delta * j.inv_delta_p;
+  if (committed_damage == 0.0 && r0 <= 1.0 && m.shear_strength == 0.0) {
+    // Intact, before the peak (nearly every joint, nearly every step): the
+    // compressive and tensile branches in one branch-free formula,
+    // sigma = ft (2 r - max(r,0)^2), energy = ft delta_p (r^2 - max(r,0)^3/3).
+    const double rp = std::fmax(r0, 0.0);
+    t.normal = m.tensile_strength * (2.0 * r0 - rp * rp);
+    t.shear  = j.stiffness * slip;
+    if constexpr (kEnergy) t.energy = m.tensile_strength * j.delta_p * (r0 * r0 - rp * rp * rp * (1.0 / 3.0)) + 0.5 * j.stiffness * slip * slip;
+    return t;
+  }
   const double soft_n = j.delta_c - j.delta_p;
   const double Dn     = delta > j.delta_p ? (delta - j.delta_p) / soft_n : 0.0;
   double       Ds     = 0.0;

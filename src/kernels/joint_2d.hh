@@ -20,6 +20,7 @@ struct Joint2DResult {
 // x: current coordinates of A0, A1, B0, B1. A is the side for which A0->A1 runs
 // counter-clockwise around its cell, so its outward normal is t rotated by -90 degrees.
 // Forces are added to f (same node order).
+template <bool kEnergy = true>
 inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const double committed[2], const CohesiveProperties &m,
                                      const JointScales &j, Vec2 f[4])
 {
@@ -31,9 +32,9 @@ inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const 
     const Vec2 gap = x[2 + i] - x[i];
     r.opening[i]   = gap.dot(n);
     r.slip[i]      = gap.dot(t);
-    const JointTraction tr = joint_traction(r.opening[i], r.slip[i], committed[i], m, j);
+    const JointTraction tr = joint_traction<kEnergy>(r.opening[i], r.slip[i], committed[i], m, j);
     r.damage[i] = tr.damage;
-    r.energy += area_weight * tr.energy;
+    if constexpr (kEnergy) r.energy += area_weight * tr.energy;
     const Vec2 fi = area_weight * (tr.normal * n + tr.shear * t); // pulls B back to A
     f[i] += fi;
     f[2 + i] -= fi;

@@ -145,6 +145,10 @@ PetscErrorCode SetRegionsFromOptions(FDem fd, PetscOptionItems *PetscOptionsObje
   PetscCall(name_list_option(fd, PetscOptionsObject, "-fdem_clamp", "Boundary sets (physical curve names) held fixed", fd->boundaries, BoundaryKind::clamped, faces, help_only));
   PetscCall(name_list_option(fd, PetscOptionsObject, "-fdem_velocity_bc", "Boundary sets moved at a prescribed velocity -fdem_<name>_velocity", fd->boundaries,
                              BoundaryKind::velocity, faces, help_only));
+  PetscCall(name_list_option(fd, PetscOptionsObject, "-fdem_fix_x", "Boundary sets whose x displacement is held (symmetry plane x = const, roller)", fd->boundaries,
+                             BoundaryKind::fix_x, faces, help_only));
+  PetscCall(name_list_option(fd, PetscOptionsObject, "-fdem_fix_y", "Boundary sets whose y displacement is held (symmetry plane y = const, roller)", fd->boundaries,
+                             BoundaryKind::fix_y, faces, help_only));
   std::vector<Boundary> generic(1);
   generic[0].name = "<boundary>";
   for (auto &b : help_only ? generic : fd->boundaries) {

@@ -48,6 +48,17 @@ PetscErrorCode BuildDiscretisation(FDem fd)
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
+  {
+    // Reverse Cuthill-McKee order: neighbouring cells get neighbouring dofs, so
+    // the joint loop (two cells per joint) reads and writes nearby memory.
+    IS perm;
+    DM pdm;
+    PetscCall(DMPlexGetOrdering(dm, MATORDERINGRCM, nullptr, &perm));
+    PetscCall(DMPlexPermute(dm, perm, &pdm));
+    PetscCall(ISDestroy(&perm));
+    PetscCall(DMDestroy(&fd->dm));
+    fd->dm = dm = pdm;
+  }
   // Joints across ranks need the face neighbours of owned cells: finite-volume adjacency.
   PetscCall(DMSetAdjacency(dm, -1, PETSC_TRUE, PETSC_FALSE));
   if (size > 1) {
@@ -238,6 +249,7 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     J.area.push_back(0.5 * L0 * fd->thickness);
     J.scales.push_back(kernels::joint_scales(fd->regions[r].cohesive, L0));
     J.damage.insert(J.damage.end(), {0.0, 0.0});
+    J.trial.insert(J.trial.end(), {0.0, 0.0});
   }
   // Contiguous copies for the force loops (no double indirection per node).
   fd->elem_uoff.resize(nen * fd->n_cells);
@@ -267,8 +279,9 @@ PetscErrorCode BuildDiscretisation(FDem fd)
   PetscCall(VecZeroEntries(cl));
   PetscScalar *ca;
   PetscCall(VecGetArray(cl, &ca));
-  auto mark_node = [&](PetscInt node, PetscReal code) {
-    for (int d = 0; d < kDim; ++d) ca[fd->node_u[node] + d] = std::max(ca[fd->node_u[node] + d], code);
+  auto mark_node = [&](PetscInt node, PetscReal code, int component = -1) {
+    for (int d = 0; d < kDim; ++d)
+      if (component < 0 || component == d) ca[fd->node_u[node] + d] = std::max(ca[fd->node_u[node] + d], code);
   };
   for (PetscInt e = 0; e < fd->n_cells; ++e)
     if (fd->regions[fd->elem_region[e]].fixed)
@@ -276,7 +289,8 @@ PetscErrorCode BuildDiscretisation(FDem fd)
   for (size_t b = 0; b < fd->boundaries.size(); ++b) {
     const Boundary &B = fd->boundaries[b];
     if (B.kind == BoundaryKind::none || !faceSets) continue;
-    const PetscReal code = B.kind == BoundaryKind::clamped ? 1 : 2 + (PetscReal)b;
+    const PetscReal code      = B.kind == BoundaryKind::velocity ? 2 + (PetscReal)b : 1;
+    const int       component = B.kind == BoundaryKind::fix_x ? 0 : B.kind == BoundaryKind::fix_y ? 1 : -1;
     IS              is;
     PetscCall(DMLabelGetStratumIS(faceSets, B.tag, &is));
     if (!is) continue;
@@ -295,7 +309,7 @@ PetscErrorCode BuildDiscretisation(FDem fd)
       for (PetscInt j = 0; j < ns; ++j) {
         const PetscInt e = cell_elem[supp[j] - cStart];
         for (int k = 0; k < nen; ++k)
-          if (elem_verts[e][k] == cone[0] || elem_verts[e][k] == cone[1]) mark_node(fd->elem_nodes[nen * e + k], code);
+          if (elem_verts[e][k] == cone[0] || elem_verts[e][k] == cone[1]) mark_node(fd->elem_nodes[nen * e + k], code, component);
       }
     }
     PetscCall(ISRestoreIndices(is, &faces));

@@ -82,8 +82,8 @@ TEST(SofteningCurve, IntegralMatchesHighResolutionSimpson)
   const double recorded[3] = {0.6370142956997688, 0.7350555942204627, 0.3863072947439426};
   for (int k = 0; k < 3; ++k) {
     const SofteningCurve &s = kCurves[k];
-    // Simpson with 40000 panels: truncation h^4/180 max|z''''| < 1e-18 * 1e3, round-off of the
-    // long double sum ~ 1e-19 * n: both far below the 1e-12 relative tolerance.
+    // Simpson with 40000 panels: truncation h^4/180 max|z''''| ~ 2e-21 * (max|z''''| < 1e4), round-off
+    // of the long double sum ~ 1e-19 * n ~ 4e-15: both far below the 1e-12 relative tolerance.
     const double ref = simpson_z(1.0, s, 40000);
     EXPECT_NEAR(softening_integral(1.0, s), ref, 1e-12 * ref) << "curve " << k;
     EXPECT_NEAR(softening_integral(1.0, s), recorded[k], 1e-12 * recorded[k]) << "curve " << k;
@@ -259,43 +259,43 @@ TEST(JointDissipation, ZeroContinuousIncreasingAndClosedFormWhenBroken)
 
 TEST(JointDissipation, MonotonicOpeningWorkEqualsDissipatedPlusStored)
 {
+  // Pure opening, with and without a shear strength (zero slip: the shear branch stores nothing).
   for (const SofteningCurve &s : kCurves) {
-    const CohesiveProperties m = glass(s);
-    const JointScales j        = joint_scales(m, kH);
-    const double dp = j.delta_p, soft = j.delta_c - j.delta_p;
-    // Bounds for the trapezoid error: max|z''| and |z'(0)| by finite differences on a grid.
-    double zpp = 0;
-    for (int i = 1; i < 1000; ++i) {
-      const double D = i / 1000.0, hz = 1e-4;
-      zpp = std::max(zpp, std::abs(softening_z(D + hz, s) - 2 * softening_z(D, s) + softening_z(D - hz, s)) / (hz * hz));
-    }
-    const double zp0 = std::abs(softening_z(1e-6, s) - 1.0) / 1e-6;
+    for (double fs : {0.0, kFs}) {
+      const CohesiveProperties m = glass(s, fs);
+      const JointScales j        = joint_scales(m, kH);
+      const double dp = j.delta_p, soft = j.delta_c - j.delta_p;
+      // Bounds for the trapezoid error: max|z''| and |z'(0)| by finite differences on a grid.
+      double zpp = 0;
+      for (int i = 1; i < 1000; ++i) {
+        const double D = i / 1000.0, hz = 1e-4;
+        zpp = std::max(zpp, std::abs(softening_z(D + hz, s) - 2 * softening_z(D, s) + softening_z(D - hz, s)) / (hz * hz));
+      }
+      const double zp0 = std::abs(softening_z(1e-6, s) - 1.0) / 1e-6;
 
-    const int n = 20000;
-    const double dmax = 1.2 * j.delta_c, step = dmax / n;
-    // Composite trapezoid error <= sum over smooth branches of (length/12) step^2 max|sigma''|
-    // (pre-peak: 2 ft/dp^2; softening: ft max|z''|/soft^2) plus step^2/8 times the slope jump
-    // at delta_p (ft |z'(0)|/soft). Twice this bound, plus round-off of the running sum.
-    const double trap = kFt * step * step * (dp / 12 * 2 / (dp * dp) + soft / 12 * 1.05 * zpp / (soft * soft) + zp0 / (8 * soft));
-    double committed = 0, work = 0, prev_t = 0;
-    double max_err = 0;
-    for (int i = 1; i <= n; ++i) {
-      const double delta    = i * step;
-      const JointTraction t = joint_traction(delta, 0, committed, m, j);
-      work += 0.5 * (prev_t + t.normal) * step;
-      prev_t    = t.normal;
-      committed = std::max(committed, t.damage);
-      // Energy at the committed state (what the next step starts from).
-      const double stored = joint_traction(delta, 0, committed, m, j).energy;
-      const double balance = joint_dissipated_energy(committed, m, j) + stored;
-      const double tol     = 2 * trap + 1e-13 * work;
-      ASSERT_NEAR(work, balance, tol) << "step " << i << " delta/dc=" << delta / j.delta_c;
-      max_err = std::max(max_err, std::abs(work - balance));
+      const int n = 20000;
+      const double dmax = 1.2 * j.delta_c, step = dmax / n;
+      // Composite trapezoid error <= sum over smooth branches of (length/12) step^2 max|sigma''|
+      // (pre-peak: 2 ft/dp^2; softening: ft max|z''|/soft^2, 1.05 for the grid estimate) plus step^2/8 times the slope jump
+      // at delta_p (ft |z'(0)|/soft). Twice this bound, plus round-off of the running sum.
+      const double trap = kFt * step * step * (dp / 12 * 2 / (dp * dp) + soft / 12 * 1.05 * zpp / (soft * soft) + zp0 / (8 * soft));
+      double committed = 0, work = 0, prev_t = 0;
+      for (int i = 1; i <= n; ++i) {
+        const double delta    = i * step;
+        const JointTraction t = joint_traction(delta, 0, committed, m, j);
+        work += 0.5 * (prev_t + t.normal) * step;
+        prev_t    = t.normal;
+        committed = std::max(committed, t.damage);
+        // Energy at the committed state (what the next step starts from).
+        const double stored = joint_traction(delta, 0, committed, m, j).energy;
+        const double balance = joint_dissipated_energy(committed, m, j) + stored;
+        const double tol     = 2 * trap + 1e-13 * work; // measured error: 0.3-0.9 of trap
+        ASSERT_NEAR(work, balance, tol) << "step " << i << " delta/dc=" << delta / j.delta_c;
+      }
+      EXPECT_EQ(committed, 1.0);
+      const double G1 = kGf + 2.0 / 3.0 * kFt * dp;
+      EXPECT_NEAR(work, G1, 2 * trap + 1e-13 * G1); // all the work is dissipated once broken
     }
-    EXPECT_EQ(committed, 1.0);
-    const double G1 = kGf + 2.0 / 3.0 * kFt * dp;
-    EXPECT_NEAR(work, G1, 2 * trap + 1e-13 * G1); // all the work is dissipated once broken
-    RecordProperty("max_balance_error", std::to_string(max_err));
   }
 }
 

@@ -1,0 +1,57 @@
+"""Shared helpers of the whole-run tests: run `impact`, read its CSV/HDF5 output,
+report checks. Each test script prints one line per check and exits non-zero
+if any check fails."""
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+IMPACT = os.environ.get("FDEM_IMPACT", os.path.join(ROOT, "build", "impact"))
+MPIEXEC = os.environ.get("FDEM_MPIEXEC", "mpiexec")
+_failures = []
+
+
+def run(args, out=None, ranks=1, expect_ok=True, timeout=900):
+    """Run impact from the repository root; returns (CompletedProcess, output dir)."""
+    if out is None:
+        out = tempfile.mkdtemp(prefix="fdem-")
+    cmd = [IMPACT] + list(args) + ["-fdem_output_dir", out]
+    if ranks > 1:
+        cmd = [MPIEXEC, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks)] + cmd
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    if expect_ok and p.returncode != 0:
+        sys.stdout.write(p.stdout[-4000:] + p.stderr[-4000:])
+        raise SystemExit("FAIL: impact exited with %d: %s" % (p.returncode, " ".join(cmd)))
+    return p, out
+
+
+def csv(path):
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
+def check(ok, what):
+    print(("PASS: " if ok else "FAIL: ") + what)
+    if not ok:
+        _failures.append(what)
+    return ok
+
+
+def finish():
+    if _failures:
+        print("%d check(s) failed" % len(_failures))
+        sys.exit(1)
+    print("all checks passed")
+
+
+def last_step_joints(out):
+    """Damaged joints of the last output step: (segments (n,2,2), damage (n,))."""
+    import h5py
+    with h5py.File(os.path.join(out, "fields.h5"), "r") as f:
+        steps = sorted(f["steps"].keys())
+        g = f["steps"][steps[-1]]
+        if "joints" not in g:
+            return np.zeros((0, 2, 2)), np.zeros(0)
+        return g["joints/coordinates"][:].reshape(-1, 2, 2), g["joints/damage"][:].ravel()

@@ -1,0 +1,382 @@
+// Unit tests of the constant-strain simplex kernel (METHOD.md Sec. 3):
+// St. Venant-Kirchhoff at finite strain, plane-stress reduction, viscous stress.
+// Header-only kernel, no PETSc.
+#include "kernels/elastic_simplex.hh"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+using namespace fdem::kernels;
+
+namespace {
+
+constexpr double eps = std::numeric_limits<double>::epsilon();
+constexpr double kE = 70e9, kNu = 0.2, kRho = 2500.0, kThickness = 0.01;
+
+using N2 = NodeMat<2>;
+using N3 = NodeMat<3>;
+using M2 = Mat<2>;
+
+template <int D> struct Element {
+  NodeMat<D> X;  // reference coordinates
+  Mat<D> X0inv;  // inverse of the reference edge matrix
+  double V0 = 0; // reference volume (area * thickness in 2D)
+};
+
+template <int D> Element<D> make_element(const NodeMat<D> &X, double thickness = kThickness)
+{
+  Element<D> e;
+  e.X           = X;
+  const Mat<D> E0 = edge_matrix<D>(X);
+  e.X0inv       = E0.inverse();
+  const double det = E0.determinant();
+  e.V0 = D == 2 ? 0.5 * det * thickness : det / 6.0;
+  return e;
+}
+
+template <int D> NodeMat<D> affine(const NodeMat<D> &X, const Mat<D> &A, const Eigen::Matrix<double, D, 1> &b)
+{
+  return (A * X).colwise() + b;
+}
+
+// A generic, non-degenerate triangle of size ~1 m (counter-clockwise).
+N2 reference_triangle()
+{
+  N2 X;
+  X << 0.0, 1.0, 0.3, //
+      0.0, 0.1, 0.8;
+  return X;
+}
+
+M2 rotation(double th)
+{
+  M2 R;
+  R << std::cos(th), -std::sin(th), std::sin(th), std::cos(th);
+  return R;
+}
+
+ElasticConstants glass(bool plane_stress = true, double eta = 0.0) { return elastic_constants(kE, kNu, plane_stress, eta); }
+
+template <int D> NodeMat<D> forces(const Element<D> &e, const NodeMat<D> &x, const NodeMat<D> &v, const ElasticConstants &c, ElementResult *res = nullptr)
+{
+  NodeMat<D> f = NodeMat<D>::Zero();
+  const ElementResult r = simplex_forces<D>(x, v, e.X0inv, e.V0, c, f);
+  if (res) *res = r;
+  return f;
+}
+
+// Independent Cauchy stress of SVK for a given F: sigma = J^-1 F (lambda tr(E) I + 2 mu E) F^T.
+M2 svk_cauchy(const M2 &F, const ElasticConstants &c)
+{
+  const M2 E = 0.5 * (F.transpose() * F - M2::Identity());
+  const M2 S = c.lambda * E.trace() * M2::Identity() + 2 * c.mu * E;
+  return F * S * F.transpose() / F.determinant();
+}
+
+// Small irregular mesh of the unit square: 8 boundary nodes (corners and perturbed mid-sides,
+// counter-clockwise) and one interior node 8; 8 triangles fanned around it, nodes shared.
+struct Patch {
+  std::vector<Eigen::Vector2d> X;
+  std::vector<std::array<int, 3>> tri;
+};
+
+Patch square_patch()
+{
+  Patch p;
+  p.X = {{0.0, 0.0}, {0.45, 0.0}, {1.0, 0.0}, {1.0, 0.55}, {1.0, 1.0}, {0.6, 1.0}, {0.0, 1.0}, {0.0, 0.4}, {0.47, 0.53}};
+  for (int i = 0; i < 8; ++i) p.tri.push_back({8, i, (i + 1) % 8});
+  return p;
+}
+
+struct PatchResult {
+  std::vector<Eigen::Vector2d> f; // assembled nodal forces
+  std::vector<M2> sigma;          // Cauchy stress of each element
+  double fscale = 0;              // largest element nodal force
+};
+
+PatchResult run_patch(const Patch &p, const M2 &A, const Eigen::Vector2d &b, const ElasticConstants &c)
+{
+  PatchResult r;
+  r.f.assign(p.X.size(), Eigen::Vector2d::Zero());
+  for (const auto &t : p.tri) {
+    N2 X, x;
+    for (int k = 0; k < 3; ++k) X.col(k) = p.X[t[k]];
+    const Element<2> e = make_element<2>(X);
+    EXPECT_GT(e.V0, 0.0) << "patch triangles must be counter-clockwise";
+    x = affine<2>(X, A, b);
+    const N2 f = forces<2>(e, x, N2::Zero(), c);
+    for (int k = 0; k < 3; ++k) {
+      r.f[t[k]] += f.col(k);
+      r.fscale = std::max(r.fscale, f.col(k).norm());
+    }
+    r.sigma.push_back(cauchy_stress<2>(x, e.X0inv, c));
+  }
+  return r;
+}
+
+} // namespace
+
+// ---------------------------------------------------------------- constants
+
+TEST(ElasticConstants, ClosedFormLameConstantsForGlass)
+{
+  // E = 70 GPa, nu = 0.2: mu = E/(2(1+nu)) = 29.1666.. GPa; 3D / plane-strain
+  // lambda = E nu/((1+nu)(1-2nu)) = 19.444.. GPa; plane-stress lambda* = E nu/(1-nu^2) = 14.58333.. GPa.
+  const ElasticConstants ps = elastic_constants(kE, kNu, true, 3.0);
+  const ElasticConstants pe = elastic_constants(kE, kNu, false, 0.0);
+  // A few roundings of O(1) factors: 8 eps relative.
+  EXPECT_NEAR(ps.mu, 70e9 / 2.4, 8 * eps * ps.mu);
+  EXPECT_NEAR(pe.mu, 70e9 / 2.4, 8 * eps * pe.mu);
+  EXPECT_NEAR(pe.lambda, 14e9 / 0.72, 8 * eps * pe.lambda);
+  EXPECT_NEAR(ps.lambda, 14e9 / 0.96, 8 * eps * ps.lambda);
+  EXPECT_EQ(ps.viscosity, 3.0);
+  EXPECT_EQ(pe.viscosity, 0.0);
+  // Plane stress: P-wave speed sqrt(E/(rho (1-nu^2))) (about 5.4 km/s); plane strain:
+  // sqrt(E (1-nu)/(rho (1+nu)(1-2nu))). 8 eps relative.
+  const double cps = std::sqrt(kE / (kRho * (1 - kNu * kNu)));
+  const double cpe = std::sqrt(kE * (1 - kNu) / (kRho * (1 + kNu) * (1 - 2 * kNu)));
+  EXPECT_NEAR(p_wave_speed(ps, kRho), cps, 8 * eps * cps);
+  EXPECT_NEAR(p_wave_speed(pe, kRho), cpe, 8 * eps * cpe);
+}
+
+TEST(SmallestAltitude, RightTriangleAndRightTetrahedron)
+{
+  N2 X;
+  X << 0, 3, 0, //
+      0, 0, 4;
+  // Legs 3 and 4: the altitude onto the hypotenuse 5 is 3*4/5 = 12/5 (one product and a sqrt: 4 eps).
+  EXPECT_NEAR(smallest_altitude<2>(X), 12.0 / 5.0, 4 * eps * 2.4);
+  // Orientation does not matter.
+  N2 Xcw = X;
+  Xcw.col(1).swap(Xcw.col(2));
+  EXPECT_NEAR(smallest_altitude<2>(Xcw), 12.0 / 5.0, 4 * eps * 2.4);
+  // Unit right tetrahedron: altitudes 1, 1, 1 and 1/sqrt(3) onto the slanted face.
+  N3 T;
+  T << 0, 1, 0, 0, //
+      0, 0, 1, 0,  //
+      0, 0, 0, 1;
+  EXPECT_NEAR(smallest_altitude<3>(T), 1.0 / std::sqrt(3.0), 4 * eps);
+}
+
+// ---------------------------------------------------------------- patch test
+
+TEST(ElasticPatch, UniformSmallStrainIsExactAndGivesHookesLaw)
+{
+  const Patch p            = square_patch();
+  const ElasticConstants c = glass();
+  M2 H; // small symmetric strain, |H| ~ 1e-4 (glass breaks at ft/E ~ 4e-4)
+  H << 1.0e-4, 0.4e-4, 0.4e-4, -0.3e-4;
+  const PatchResult r = run_patch(p, M2::Identity() + H, Eigen::Vector2d(0.2, -0.1), c);
+  // Round-off floor: the displacement H X lives in coordinates of size 1, so every element's F - I
+  // (hence its stress) carries a relative error ~eps/|H| (measured 1-5 eps/|H| for |H| from 1e-6
+  // to 1e-1); 32 eps/|H| ~ 7e-11 here, and the 1e-12 of the finite-stretch test once |H| > 5e-3.
+  const double roundoff = std::max(1e-12, 32 * eps / H.norm());
+  // Plane-stress Hooke: sigma = E/(1-nu^2) [(1-nu) eps + nu tr(eps) I].
+  const M2 hooke = kE / (1 - kNu * kNu) * ((1 - kNu) * H + kNu * H.trace() * M2::Identity());
+  for (const M2 &s : r.sigma) {
+    // Same F in every element: the stresses differ only by the round-off above.
+    EXPECT_LT((s - r.sigma[0]).norm(), roundoff * r.sigma[0].norm());
+    // SVK at small strain differs from linear Hooke by the geometric terms, O(|H|) relative.
+    EXPECT_LT((s - hooke).norm(), 5 * H.norm() * hooke.norm());
+  }
+  // Interior node: the 8 contributions cancel to that round-off of a typical nodal force.
+  ASSERT_GT(r.fscale, 0.0);
+  EXPECT_LT(r.f[8].norm(), roundoff * r.fscale);
+}
+
+TEST(ElasticPatch, UniformFiniteStretchIsExact)
+{
+  const Patch p            = square_patch();
+  const ElasticConstants c = glass();
+  M2 A; // 10% stretch with some shear and rotation
+  A = rotation(0.3) * (M2() << 1.1, 0.03, 0.0, 0.98).finished();
+  const PatchResult r = run_patch(p, A, Eigen::Vector2d(-0.5, 1.5), c);
+  const M2 ref        = svk_cauchy(A, c);
+  for (const M2 &s : r.sigma) {
+    // F = A in every element up to round-off of the edge vectors (~eps |x|/|edge| ~ 1e-15 with
+    // the strain of 0.1: ~1e-14 relative in the stress); 1e-12 relative.
+    EXPECT_LT((s - r.sigma[0]).norm(), 1e-12 * ref.norm());
+    EXPECT_LT((s - ref).norm(), 1e-12 * ref.norm());
+  }
+  EXPECT_LT(r.f[8].norm(), 1e-12 * r.fscale); // round-off of 8 cancelling O(fscale) contributions
+}
+
+// ---------------------------------------------------------------- rigid motion
+
+TEST(ElasticRigidMotion, RotatedAndTranslatedElementHasNoForceNorEnergy)
+{
+  const Element<2> e       = make_element<2>(reference_triangle());
+  const ElasticConstants c = glass();
+  const double L           = 1.0; // element size (m): forces scale as E V0 strain / L
+  for (double th : {0.5 * M_PI, 0.7, -2.9}) {
+    M2 R = rotation(th);
+    if (th == 0.5 * M_PI) R << 0, -1, 1, 0; // exact quarter turn
+    const N2 x = affine<2>(e.X, R, Eigen::Vector2d(3.0, -2.0));
+    ElementResult res;
+    const N2 f = forces<2>(e, x, N2::Zero(), c, &res);
+    // Green strain of a rotation is round-off, ~eps: force ~ E V0 eps / L.
+    EXPECT_LT(f.cwiseAbs().maxCoeff(), 1e-12 * kE * e.V0 / L) << "th=" << th;
+    // Energy is quadratic in that round-off strain: E V0 eps^2.
+    EXPECT_LT(res.strain_energy, 1e-24 * kE * e.V0) << "th=" << th;
+    EXPECT_LT(cauchy_stress<2>(x, e.X0inv, c).norm(), 1e-12 * kE);
+  }
+}
+
+TEST(ElasticRigidMotion, RotatedTetrahedronHasNoForce)
+{
+  N3 X;
+  X << 0.0, 1.0, 0.2, 0.3, //
+      0.0, 0.1, 0.9, 0.2,  //
+      0.0, 0.05, 0.1, 0.8;
+  const Element<3> e       = make_element<3>(X);
+  const ElasticConstants c = elastic_constants(kE, kNu, false, 0.0);
+  const Mat<3> R = Eigen::AngleAxisd(1.1, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+  NodeMat<3> f   = NodeMat<3>::Zero();
+  const ElementResult res = simplex_forces<3>(affine<3>(X, R, Eigen::Vector3d(1, 2, 3)), NodeMat<3>::Zero(), e.X0inv, e.V0, c, f);
+  EXPECT_LT(f.cwiseAbs().maxCoeff(), 1e-12 * kE * e.V0); // as in 2D, element size ~1 m
+  EXPECT_LT(res.strain_energy, 1e-24 * kE * e.V0);
+}
+
+// ---------------------------------------------------------------- energy and balance
+
+namespace {
+
+// A generic finite deformation of the reference triangle (strains of a few percent).
+N2 deformed(const N2 &X)
+{
+  N2 x = X;
+  x(0, 0) += 0.02;
+  x(1, 0) -= 0.01;
+  x(0, 1) += 0.05;
+  x(1, 1) += 0.03;
+  x(0, 2) -= 0.04;
+  x(1, 2) += 0.06;
+  return affine<2>(x, rotation(0.4), Eigen::Vector2d(0.3, 0.2));
+}
+
+} // namespace
+
+TEST(ElasticEnergy, ForcesAreMinusTheEnergyGradient)
+{
+  for (bool plane_stress : {true, false}) {
+    const Element<2> e       = make_element<2>(reference_triangle());
+    const ElasticConstants c = glass(plane_stress);
+    const N2 x               = deformed(e.X);
+    const N2 f               = forces<2>(e, x, N2::Zero(), c);
+    const double h           = 1e-5; // m, element size 1 m
+    for (int a = 0; a < 3; ++a)
+      for (int d = 0; d < 2; ++d) {
+        N2 xp = x, xm = x;
+        xp(d, a) += h;
+        xm(d, a) -= h;
+        ElementResult rp, rm;
+        forces<2>(e, xp, N2::Zero(), c, &rp);
+        forces<2>(e, xm, N2::Zero(), c, &rm);
+        const double fd = -(rp.strain_energy - rm.strain_energy) / (2 * h);
+        // Central FD: truncation h^2/6 |W'''| ~ 1e-11 E V0 / L^3; round-off eps |W| / h ~
+        // 1e-11 * (strain^2 ~ 3e-3) E V0: both < 1e-8 of the force scale E V0 strain / L.
+        EXPECT_NEAR(f(d, a), fd, 1e-8 * f.cwiseAbs().maxCoeff()) << "node " << a << " dir " << d;
+      }
+  }
+}
+
+TEST(ElasticEnergy, ForcesAreMinusTheEnergyGradientIn3D)
+{
+  N3 X;
+  X << 0.0, 1.0, 0.2, 0.3, //
+      0.0, 0.1, 0.9, 0.2,  //
+      0.0, 0.05, 0.1, 0.8;
+  const Element<3> e       = make_element<3>(X);
+  const ElasticConstants c = elastic_constants(kE, kNu, false, 0.0);
+  NodeMat<3> x             = X;
+  x(0, 1) += 0.04;
+  x(2, 2) -= 0.03;
+  x(1, 3) += 0.05;
+  NodeMat<3> f = NodeMat<3>::Zero();
+  simplex_forces<3>(x, NodeMat<3>::Zero(), e.X0inv, e.V0, c, f);
+  const double h = 1e-5;
+  for (int a = 0; a < 4; ++a)
+    for (int d = 0; d < 3; ++d) {
+      NodeMat<3> xp = x, xm = x, g = NodeMat<3>::Zero();
+      xp(d, a) += h;
+      xm(d, a) -= h;
+      const double wp = simplex_forces<3>(xp, NodeMat<3>::Zero(), e.X0inv, e.V0, c, g).strain_energy;
+      const double wm = simplex_forces<3>(xm, NodeMat<3>::Zero(), e.X0inv, e.V0, c, g).strain_energy;
+      EXPECT_NEAR(f(d, a), -(wp - wm) / (2 * h), 1e-8 * f.cwiseAbs().maxCoeff()); // as in 2D
+    }
+}
+
+TEST(ElasticBalance, ForcesAndTorqueSumToZero)
+{
+  const Element<2> e       = make_element<2>(reference_triangle());
+  const ElasticConstants c = glass(true, 50.0);
+  const N2 x               = deformed(e.X);
+  N2 v; // arbitrary velocities (m/s), so the viscous stress is also exercised
+  v << 3.0, -1.0, 2.0, //
+      0.5, 4.0, -2.5;
+  const N2 f        = forces<2>(e, x, v, c);
+  const double fmax = f.cwiseAbs().maxCoeff();
+  // Node 0 gets minus the sum of the others: the sum is round-off of O(fmax) terms.
+  EXPECT_LT(f.rowwise().sum().norm(), 1e-12 * fmax);
+  // Torque about the origin (current positions ~1 m): zero because sigma is symmetric; round-off
+  // of the products x_a x f_a, ~eps |x| fmax. 1e-12 |x| fmax.
+  double torque = 0, xmax = x.cwiseAbs().maxCoeff();
+  for (int a = 0; a < 3; ++a) torque += x(0, a) * f(1, a) - x(1, a) * f(0, a);
+  EXPECT_LT(std::abs(torque), 1e-12 * xmax * fmax);
+}
+
+// ---------------------------------------------------------------- viscous stress
+
+TEST(ElasticViscosity, RigidRotationVelocityIsNotDamped)
+{
+  const Element<2> e  = make_element<2>(reference_triangle());
+  const double eta    = 50.0, omega = 2e3; // Pa s, rad/s
+  const N2 x          = deformed(e.X);
+  M2 W;
+  W << 0, -omega, omega, 0;
+  const N2 v = (W * x).colwise() + Eigen::Vector2d(7.0, -3.0); // rigid velocity field, any centre
+  ElementResult r0, r1;
+  const N2 f0 = forces<2>(e, x, v, glass(true, 0.0), &r0);
+  const N2 f1 = forces<2>(e, x, v, glass(true, eta), &r1);
+  // Viscous force scale: eta |omega| V / L; the round-off left in d = sym(L) is ~eps |omega|,
+  // next to an elastic force ~1e7 larger: allow 1e-12 of the elastic force.
+  EXPECT_LT((f1 - f0).cwiseAbs().maxCoeff(), 1e-12 * f0.cwiseAbs().maxCoeff() + 1e-12 * eta * omega * e.V0);
+  EXPECT_EQ(r0.damping_power, 0.0);
+  // Damping power V eta d:d with d ~ eps omega: (eps omega)^2 eta V.
+  EXPECT_LT(r1.damping_power, 1e-24 * eta * omega * omega * e.V0);
+  EXPECT_GE(r1.damping_power, 0.0);
+}
+
+TEST(ElasticViscosity, StretchingVelocityDampingPowerClosedForm)
+{
+  const Element<2> e = make_element<2>(reference_triangle());
+  const double eta   = 50.0;
+  const N2 x         = deformed(e.X);
+  M2 G; // velocity gradient in the current configuration, symmetric: d = G
+  G << 300.0, 120.0, 120.0, -80.0;
+  const N2 v = (G * x).colwise() + Eigen::Vector2d(1.0, 2.0);
+  ElementResult r0, r1;
+  const N2 f0 = forces<2>(e, x, v, glass(true, 0.0), &r0);
+  const N2 f1 = forces<2>(e, x, v, glass(true, eta), &r1);
+  // Current volume V = J V0 (thickness unchanged in the 2D element).
+  const double V     = e.V0 * edge_matrix<2>(x).determinant() / edge_matrix<2>(e.X).determinant();
+  const double exact = V * eta * G.squaredNorm();
+  // d = sym(Fdot F^-1) computed through an inverse: round-off ~10 eps relative; 1e-12.
+  EXPECT_NEAR(r1.damping_power, exact, 1e-12 * exact);
+  // The power of the viscous nodal forces is minus the damping power.
+  double pw = 0;
+  for (int a = 0; a < 3; ++a) pw += (f1 - f0).col(a).dot(v.col(a));
+  // The viscous forces are the difference of two forces ~1e5 times larger (elastic): their round-off
+  // (eps |f0| |v|) limits the relative accuracy of pw to ~1e-10; allow 1e-9.
+  EXPECT_NEAR(-pw, exact, 1e-9 * exact + 16 * eps * f0.cwiseAbs().maxCoeff() * v.cwiseAbs().maxCoeff());
+  // Viscous forces of a pure stretch: -V eta d grad(N_a) in the current configuration.
+  const M2 Xinv = edge_matrix<2>(x).inverse();
+  N2 fv         = N2::Zero();
+  for (int k = 0; k < 2; ++k) fv.col(k + 1) = -V * eta * G * Xinv.row(k).transpose();
+  fv.col(0) = -(fv.col(1) + fv.col(2));
+  EXPECT_LT((f1 - f0 - fv).cwiseAbs().maxCoeff(), 1e-10 * fv.cwiseAbs().maxCoeff() + 16 * eps * f0.cwiseAbs().maxCoeff());
+}
