@@ -25,6 +25,7 @@ int main(int argc, char **argv)
   PetscCall(FDemGetDM(fd, &dm));
   if (help && !dm) { // -help without a mesh: list the time-stepping options too, then stop
     PetscCall(TSCreate(PETSC_COMM_WORLD, &ts));
+    PetscCall(TSSetType(ts, TSFDEMCD)); // the default scheme, as FDemSetUpTS sets it
     PetscCall(TSSetFromOptions(ts));
     PetscCall(TSDestroy(&ts));
     PetscCall(FDemDestroy(&fd));

@@ -24,6 +24,8 @@ void element_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restr
   const PetscInt  *uo = fd->elem_uoff.data(), *vo = fd->elem_voff.data(), *reg = fd->elem_region.data();
   const PetscReal *X = fd->elem_Xref.data(), *Xinv = fd->elem_X0inv.data(), *V = fd->elem_volume.data();
   const fdem::Region *regions = fd->regions.data();
+  const PetscInt  *ej_all = fd->elem_edge_joint.data();
+  const PetscReal *jf     = fd->joints.force.data();
   PetscReal dp = 0, W = 0;
   for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
     NodeMat<kDim> x, v, fe = NodeMat<kDim>::Zero();
@@ -38,6 +40,16 @@ void element_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restr
     const kernels::ElementResult r = kernels::simplex_forces<kDim>(x, v, X0inv, V[e], regions[reg[e]].elastic, fe);
     dp += r.damping_power;
     W += r.strain_energy;
+    // Joint forces on this cell, edge by edge in the cell's canonical order, so
+    // that every node sums the same terms in the same order on any partition.
+    for (int k = 0; k < nen; ++k) {
+      const PetscInt ej = ej_all[nen * e + k];
+      if (ej < 0) continue;
+      const PetscReal *fj = jf + 8 * (ej >> 1) + 4 * (ej & 1); // side A: A0 A1; side B: B0 B1
+      const int        s0 = (ej & 1) ? (k + 1) % nen : k, s1 = (ej & 1) ? k : (k + 1) % nen;
+      fe(0, s0) += fj[0]; fe(1, s0) += fj[1];
+      fe(0, s1) += fj[2]; fe(1, s1) += fj[3];
+    }
     for (int k = 0; k < nen; ++k)
       for (int d = 0; d < kDim; ++d) f[uo[nen * e + k] + d] += fe(d, k);
   }
@@ -51,8 +63,9 @@ inline void gather_joint(const Joints &J, const PetscScalar *u, PetscInt j, kern
   for (int i = 0; i < 4; ++i) x[i] = kernels::Vec2(X[2 * i] + u[o[i]], X[2 * i + 1] + u[o[i] + 1]);
 }
 
-// Also records each point's trial damage, which CommitDamage takes when this
-// evaluation was at the accepted positions.
+// Joint loop: forces into the per-joint buffer (the element loop adds them to
+// the cells); also records each point's trial damage, which CommitDamage takes
+// when this evaluation was at the accepted positions.
 template <bool kEnergy>
 void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restrict f, EnergyParts *acc)
 {
@@ -61,17 +74,20 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
   const fdem::Region *regions = fd->regions.data();
   for (PetscInt j = 0; j < nj; ++j) {
     const PetscReal *D = &J.damage[2 * j];
-    if (D[0] >= 1.0 && D[1] >= 1.0) continue; // broken: contact only
+    PetscReal *out = &J.force[8 * j];
+    if (D[0] >= 1.0 && D[1] >= 1.0) { // broken: contact only
+      for (int i = 0; i < 8; ++i) out[i] = 0;
+      continue;
+    }
     kernels::Vec2 x[4], fj[4] = {kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero()};
     gather_joint(J, u, j, x);
     const kernels::Joint2DResult r = kernels::joint_forces_2d<kEnergy>(x, J.area[j], D, regions[J.region[j]].cohesive, J.scales[j], fj);
-    if constexpr (kEnergy) acc->joint_elastic += r.energy;
+    if constexpr (kEnergy) if (J.owned[j]) acc->joint_elastic += r.energy;
     J.trial[2 * j]     = r.damage[0];
     J.trial[2 * j + 1] = r.damage[1];
-    const PetscInt *o = &J.uoff[4 * j];
     for (int i = 0; i < 4; ++i) {
-      f[o[i]] += fj[i].x();
-      f[o[i] + 1] += fj[i].y();
+      out[2 * i]     = fj[i].x();
+      out[2 * i + 1] = fj[i].y();
     }
   }
 }
@@ -88,13 +104,13 @@ PetscErrorCode AssembleForcesLocal(FDem fd, Vec Uloc, Vec Floc, PetscReal *dampi
   PetscCall(VecZeroEntries(Floc));
   PetscCall(VecGetArrayRead(Uloc, &u));
   PetscCall(VecGetArray(Floc, &f));
+  PetscCall(PetscLogEventBegin(EV_Joint, 0, 0, 0, 0));
+  joint_loop<false>(fd, u, f, nullptr);
+  PetscCall(PetscLogEventEnd(EV_Joint, 0, 0, 0, 0));
   PetscCall(PetscLogEventBegin(EV_Element, 0, 0, 0, 0));
   element_loop(fd, u, f, &acc);
   PetscCall(PetscLogFlops(180.0 * fd->n_owned_cells));
   PetscCall(PetscLogEventEnd(EV_Element, 0, 0, 0, 0));
-  PetscCall(PetscLogEventBegin(EV_Joint, 0, 0, 0, 0));
-  joint_loop<false>(fd, u, f, nullptr);
-  PetscCall(PetscLogEventEnd(EV_Joint, 0, 0, 0, 0));
   PetscCall(VecRestoreArray(Floc, &f));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   if (damping_power) *damping_power = acc.damping_power;
@@ -150,11 +166,12 @@ PetscErrorCode FDemComputeEnergiesImpl(FDem fd, Vec U, FDemEnergies *E)
   PetscCall(VecZeroEntries(fd->Floc));
   PetscScalar *f;
   PetscCall(VecGetArray(fd->Floc, &f));
-  element_loop(fd, u, f, &acc);
   joint_loop<true>(fd, u, f, &acc);
+  element_loop(fd, u, f, &acc);
   PetscCall(VecRestoreArray(fd->Floc, &f));
   const Joints &J = fd->joints;
   for (PetscInt j = 0; j < J.size(); ++j) {
+    if (!J.owned[j]) continue; // counted by the face's owner
     const PetscReal *D = &J.damage[2 * j];
     const kernels::CohesiveProperties &cm = fd->regions[J.region[j]].cohesive;
     if (D[0] > 0 || D[1] > 0) {

@@ -164,6 +164,7 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(PetscOptionsReal("-fdem_softening_b", "Default softening curve b of z(D) (-)", "FDemSetUp", fd->softening.b, &fd->softening.b, nullptr));
   PetscCall(PetscOptionsReal("-fdem_softening_c", "Default softening curve c of z(D) (-)", "FDemSetUp", fd->softening.c, &fd->softening.c, nullptr));
   PetscCall(PetscOptionsBool("-fdem_allow_unstable_dt", "Run even if -ts_dt exceeds the estimated critical time step (warns instead)", "FDemSetUpTS", fd->allow_unstable_dt, &fd->allow_unstable_dt, nullptr));
+  PetscCall(PetscOptionsInt("-fdem_critical_dt_iterations", "Most power iterations for the critical time step", "FDemSetUp", fd->critical_dt_max_iterations, &fd->critical_dt_max_iterations, nullptr));
   PetscCall(PetscOptionsReal("-fdem_dt_fraction", "Default time step as a fraction of the estimated critical step, when -ts_dt is not given (-)", "FDemSetUpTS", fd->dt_fraction, &fd->dt_fraction, nullptr));
   PetscCheck(fd->dt_fraction > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_dt_fraction must be positive");
   PetscCall(PetscOptionsString("-fdem_output_dir", "Directory for history.csv, probes.csv, fields.h5/.xdmf", "FDemSetUp", fd->output_dir, fd->output_dir, sizeof fd->output_dir, nullptr));
@@ -171,7 +172,7 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(PetscOptionsInt("-fdem_progress_interval", "Steps between progress lines (0: none)", "FDemSetUpTS", fd->progress_interval, &fd->progress_interval, nullptr));
   PetscCheck(fd->history_interval > 0 && fd->progress_interval >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_history_interval must be > 0, -fdem_progress_interval >= 0");
   PetscCall(PetscOptionsReal("-fdem_output_interval", "Time between field outputs to fields.h5, 0: first and last step only (s)", "FDemSetUpTS", fd->output_interval, &fd->output_interval, nullptr));
-  PetscReal times[64];
+  PetscReal times[64] = {0};
   PetscInt  nt = 64;
   PetscCall(PetscOptionsRealArray("-fdem_output_times", "Times of field outputs t1,t2,... (s), besides -fdem_output_interval", "FDemSetUpTS", times, &nt, &set));
   if (set) fd->output_times.assign(times, times + nt);
@@ -226,10 +227,10 @@ PetscErrorCode compute_mass(FDem fd)
   PetscFunctionReturn(0);
 }
 
-// Critical step (METHOD Sec. 2): per element omega^2 = (2 c/h)^2 (h the smallest
-// altitude, so dt = h/c alone) plus, at its stiffest node, the joint springs
-// k = (p/h_j) * area pulling on that node: sum k (1/m_i + 1/m_j) (Gershgorin).
-PetscErrorCode compute_critical_time_step(FDem fd)
+// Courant-type estimates reported beside the critical step: elements alone
+// dt = h/c (h the smallest altitude), joints alone 2/omega with the joint
+// springs k = (p/h_j) * area on each node, sum k (1/m_i + 1/m_j) (Gershgorin).
+PetscErrorCode courant_estimates(FDem fd)
 {
   Vec                ml;
   const PetscScalar *m;
@@ -241,6 +242,7 @@ PetscErrorCode compute_critical_time_step(FDem fd)
   std::vector<PetscReal> omega2_joint(nn, 0.0);
   const Joints &J = fd->joints;
   for (PetscInt j = 0; j < J.size(); ++j) {
+    if (!J.owned[j]) continue; // the other copy is counted by the face's owner
     const PetscReal k = J.scales[j].stiffness * J.area[j];
     for (int i = 0; i < 2; ++i) {
       const PetscInt a = J.nodes[4 * j + i], b = J.nodes[4 * j + 2 + i];
@@ -289,7 +291,6 @@ PetscErrorCode compute_critical_time_step(FDem fd)
   PetscCall(DMRestoreLocalVector(fd->dm, &ml));
   PetscReal loc[3] = {dt, dte, dtj}, glob[3];
   PetscCall(MPIU_Allreduce(loc, glob, 3, MPIU_REAL, MPIU_MIN, PetscObjectComm((PetscObject)fd)));
-  fd->critical_dt         = glob[0];
   fd->critical_dt_element = glob[1];
   fd->critical_dt_joint   = glob[2];
   PetscFunctionReturn(0);
@@ -339,7 +340,7 @@ PetscErrorCode FDemSetUp(FDem fd)
   if (!fd->dm) {
     if (help && !fd->mesh_file[0]) {
       // -help without a mesh: list the per-region options with a generic name.
-      PetscObjectOptionsBegin((PetscObject)fd);
+      PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM regions and boundaries (per physical name of the mesh)", "FDem");
       PetscCall(SetRegionsFromOptions(fd, PetscOptionsObject, cells, faces));
       PetscOptionsEnd();
       PetscCall(PetscLogEventEnd(EV_SetUp, 0, 0, 0, 0));
@@ -350,13 +351,13 @@ PetscErrorCode FDemSetUp(FDem fd)
   } else {
     SETERRQ(comm, PETSC_ERR_SUP, "FDemSetDM: give the mesh as a file (-fdem_mesh); a DM without gmsh names is not supported yet");
   }
-  PetscObjectOptionsBegin((PetscObject)fd);
-  PetscOptionsHeadBegin(PetscOptionsObject, "Regions and boundaries of the mesh:");
+  PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM regions and boundaries (per physical name of the mesh)", "FDem");
   PetscCall(SetRegionsFromOptions(fd, PetscOptionsObject, cells, faces));
   PetscOptionsEnd();
   PetscCall(BuildDiscretisation(fd));
   PetscCall(compute_mass(fd));
-  PetscCall(compute_critical_time_step(fd));
+  PetscCall(courant_estimates(fd));
+  PetscCall(ComputeCriticalTimeStep(fd, fd->critical_dt_max_iterations));
   PetscCall(LocateProbes(fd));
   PetscCall(check_unused_options(fd));
   fd->setup_called = PETSC_TRUE;
@@ -399,8 +400,8 @@ PetscErrorCode FDemView(FDem fd, PetscViewer viewer)
       PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: %s displacement held\n", b.name.c_str(), b.kind == BoundaryKind::fix_x ? "x" : "y"));
     if (b.kind == BoundaryKind::velocity) PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: velocity (%g, %g) m/s\n", b.name.c_str(), (double)b.velocity[0], (double)b.velocity[1]));
   }
-  PetscCall(PetscViewerASCIIPrintf(viewer, "critical time step %.4e s (elements alone %.4e s, joints alone %.4e s)\n", (double)fd->critical_dt,
-                                   (double)fd->critical_dt_element, (double)fd->critical_dt_joint));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "critical time step %.4e s (power iteration on M^-1 K, %" PetscInt_FMT " iterations; Courant estimates: elements alone %.4e s, joints alone %.4e s)\n",
+                                   (double)fd->critical_dt, fd->critical_dt_iterations, (double)fd->critical_dt_element, (double)fd->critical_dt_joint));
   PetscCall(PetscViewerASCIIPopTab(viewer));
   PetscFunctionReturn(0);
 }

@@ -51,7 +51,12 @@ struct Probe {
   PetscReal   bary[kDim + 1] = {};
 };
 
-// Joint data, structure of arrays over the joints this rank computes (owned faces).
+// Joint data, structure of arrays over the joints this rank computes: every
+// face between two cells of one fracturing region of which at least one cell
+// is owned. A joint across ranks is computed on both (identically), each rank
+// adding only to its own cells, so no force crosses ranks and every node sums
+// its contributions in the same order in serial and parallel; `owned` (the
+// face's owner) says which copy counts for energies, counts and output.
 struct Joints {
   std::vector<PetscInt>  nodes;      // 4 per joint: A0 A1 B0 B1 (local node indices)
   std::vector<PetscInt>  cells;      // 2 per joint: local element indices of A and B
@@ -60,6 +65,8 @@ struct Joints {
   std::vector<kernels::JointScales> scales;
   std::vector<PetscReal> damage;     // committed damage, 2 per joint
   std::vector<PetscReal> trial;      // trial damage of the last force evaluation, 2 per joint
+  std::vector<char>      owned;      // this rank owns the face
+  std::vector<PetscReal> force;      // forces on A0 A1 B0 B1 of the last evaluation, 8 per joint
   // Hot-loop copies: local-vector offsets of the 4 nodes' displacements and their reference coordinates.
   std::vector<PetscInt>  uoff;       // 4 per joint
   std::vector<PetscReal> Xref;       // 8 per joint
@@ -83,7 +90,7 @@ struct _p_FDem {
   PetscReal thickness = 1.0;
   PetscReal gravity[3] = {0, 0, 0};
   PetscBool allow_unstable_dt = PETSC_FALSE;
-  PetscReal dt_fraction = 0.8; // default -ts_dt as a fraction of the critical step
+  PetscReal dt_fraction = 0.9; // default -ts_dt as a fraction of the critical step
   PetscInt  history_interval = 100, progress_interval = 1000;
   PetscReal output_interval = 0.0; // s; 0: no field output except at the end
   std::vector<PetscReal> output_times;
@@ -111,6 +118,7 @@ struct _p_FDem {
   // Hot-loop copies: local-vector offsets of each node's displacement and velocity, reference coordinates.
   std::vector<PetscInt>  elem_uoff, elem_voff; // kDim+1 per element
   std::vector<PetscReal> elem_Xref;            // kDim*(kDim+1) per element
+  std::vector<PetscInt>  elem_edge_joint;      // per edge k (nodes k, k+1): 2*joint + side (0 = A, 1 = B), or -1
   fdem::Joints joints;
   // Owned points of the global vector: offset (into the local part of the global vector) and dofs per field.
   std::vector<PetscInt>  gpoint_off, gpoint_n;
@@ -118,6 +126,7 @@ struct _p_FDem {
   Vec       mass = nullptr;          // lumped mass, global layout (both slots)
   Vec       Uloc = nullptr, Floc = nullptr, Fglob = nullptr;
   PetscReal critical_dt = 0, critical_dt_element = 0, critical_dt_joint = 0;
+  PetscInt  critical_dt_iterations = 0, critical_dt_max_iterations = 300;
   // ---- host forces ----
   FDemExternalForceFn external_force = nullptr;
   void     *external_ctx = nullptr;
@@ -152,7 +161,7 @@ PetscErrorCode SetRegionsFromOptions(FDem, PetscOptionItems *, const std::vector
                                      const std::vector<std::pair<int, std::string>> &faces);
 PetscErrorCode BuildDiscretisation(FDem);
 PetscErrorCode ComputeMass(FDem);
-PetscErrorCode ComputeCriticalTimeStep(FDem);
+PetscErrorCode ComputeCriticalTimeStep(FDem, PetscInt max_iterations);
 PetscErrorCode AssembleForcesLocal(FDem, Vec Uloc, Vec Floc, PetscReal *damping_power);
 PetscErrorCode CommitDamage(FDem, Vec U, bool local_positions_current);
 PetscErrorCode LocateProbes(FDem);

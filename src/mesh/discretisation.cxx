@@ -218,8 +218,8 @@ PetscErrorCode BuildDiscretisation(FDem fd)
   // smaller key, so the joint is the same whatever the partition.
   Joints &J = fd->joints;
   J = Joints();
+  fd->elem_edge_joint.assign(nen * fd->n_cells, -1);
   for (PetscInt f = fStart; f < fEnd; ++f) {
-    if (ghost[f - pStart]) continue;
     PetscInt ns;
     const PetscInt *supp;
     PetscCall(DMPlexGetSupportSize(dm, f, &ns));
@@ -228,6 +228,7 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     PetscInt ea = cell_elem[supp[0] - cStart], eb = cell_elem[supp[1] - cStart];
     const PetscInt r = fd->elem_region[ea];
     if (r != fd->elem_region[eb] || !is_fdem(supp[0])) continue;
+    if (ea >= fd->n_owned_cells && eb >= fd->n_owned_cells) continue; // both ghosts: not needed here
     if (lex_less(&fd->elem_key[kDim * eb], &fd->elem_key[kDim * ea])) std::swap(ea, eb);
     const PetscInt *cone;
     PetscCall(DMPlexGetCone(dm, f, &cone)); // the two vertices of an edge
@@ -243,6 +244,12 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     const int b0 = slot(eb, v0), b1 = slot(eb, v1);
     J.nodes.insert(J.nodes.end(), {fd->elem_nodes[nen * ea + a0], fd->elem_nodes[nen * ea + a1], fd->elem_nodes[nen * eb + b0], fd->elem_nodes[nen * eb + b1]});
     J.cells.insert(J.cells.end(), {ea, eb});
+    J.owned.push_back(!ghost[f - pStart]);
+    // Edge k of a cell joins its slots k and k+1 (counter-clockwise): A0 is at slot a0 of
+    // edge a0; B runs the other way round its cell, so B1 is at slot b1 of edge b1.
+    fd->elem_edge_joint[nen * ea + a0] = 2 * (PetscInt)J.region.size();
+    fd->elem_edge_joint[nen * eb + b1] = 2 * (PetscInt)J.region.size() + 1;
+    PetscCheck(b0 == (b1 + 1) % nen, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Joint sides are not oppositely oriented");
     J.region.push_back(r);
     const PetscReal *X0 = vertex_X(v0), *X1 = vertex_X(v1);
     const PetscReal  L0 = std::hypot(X1[0] - X0[0], X1[1] - X0[1]);
@@ -267,8 +274,11 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     J.uoff[i] = fd->node_u[J.nodes[i]];
     for (int d = 0; d < kDim; ++d) J.Xref[kDim * i + d] = fd->node_X[kDim * J.nodes[i] + d];
   }
-  PetscInt nj = J.size();
-  PetscCall(MPIU_Allreduce(&nj, &fd->n_joints_global, 1, MPIU_INT, MPI_SUM, comm));
+  J.force.assign(8 * J.size(), 0.0);
+  PetscInt nj = 0;
+  for (char o : J.owned) nj += o;
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &nj, 1, MPIU_INT, MPI_SUM, comm));
+  fd->n_joints_global = nj;
 
   // Boundary constraints, marked on local nodes then combined over ranks (MAX),
   // so a shared vertex learns of a clamped face it does not see itself.

@@ -1,0 +1,12 @@
+# Whole-run tests: python scripts (Debian's /usr/bin/python3 with numpy, h5py)
+# that run `impact` on small meshes and check physical facts.
+find_program(SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+set(FDEM_TEST_ENV "FDEM_IMPACT=$<TARGET_FILE:impact>" "PYTHONDONTWRITEBYTECODE=1"
+    "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" "OMPI_MCA_rmaps_base_oversubscribe=1")
+file(GLOB FDEM_RUN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
+foreach(script ${FDEM_RUN_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME run.${name} COMMAND ${SYSTEM_PYTHON} ${script})
+  set_tests_properties(run.${name} PROPERTIES ENVIRONMENT "${FDEM_TEST_ENV}" TIMEOUT 900)
+endforeach()
+set_tests_properties(run.test_mpi PROPERTIES PROCESSORS 2)
