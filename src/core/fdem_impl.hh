@@ -126,7 +126,7 @@ struct _p_FDem {
   Vec       mass = nullptr;          // lumped mass, global layout (both slots)
   Vec       Uloc = nullptr, Floc = nullptr, Fglob = nullptr;
   PetscReal critical_dt = 0, critical_dt_element = 0, critical_dt_joint = 0;
-  PetscInt  critical_dt_iterations = 0, critical_dt_max_iterations = 300;
+  PetscInt  critical_dt_iterations = 0, critical_dt_max_iterations = 500;
   // ---- host forces ----
   FDemExternalForceFn external_force = nullptr;
   void     *external_ctx = nullptr;

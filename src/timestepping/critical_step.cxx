@@ -78,7 +78,7 @@ PetscErrorCode ComputeCriticalTimeStep(FDem fd, PetscInt max_iterations)
     PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_REAL, MPIU_SUM, comm));
     lambda_prev = lambda;
     lambda      = glob[0] / glob[1];
-    if (it > 20 && std::abs(lambda - lambda_prev) < 1e-5 * lambda) break;
+    if (it > 50 && std::abs(lambda - lambda_prev) < 1e-7 * lambda) break;
   }
   PetscCall(VecDestroy(&X));
   PetscCall(VecDestroy(&F));
