@@ -166,6 +166,7 @@ PetscErrorCode AssembleForcesLocal(FDem, Vec Uloc, Vec Floc, PetscReal *damping_
 PetscErrorCode CommitDamage(FDem, Vec U, bool local_positions_current);
 PetscErrorCode LocateProbes(FDem);
 PetscErrorCode ProbeValues(FDem, const Probe &, const PetscScalar *ulocal, PetscReal disp[], PetscReal vel[]);
+PetscErrorCode MakeOutputDir(FDem);
 PetscErrorCode OutputOpen(FDem);
 PetscErrorCode OutputClose(FDem);
 PetscErrorCode OutputMonitor(TS, PetscInt, PetscReal, Vec, void *);

@@ -111,7 +111,7 @@ PetscErrorCode LoadMesh(FDem fd, DM *serial, std::vector<std::pair<int, std::str
   PetscCheck(exists, comm, PETSC_ERR_FILE_OPEN, "Mesh file %s (option -fdem_mesh) does not exist or cannot be read", file.c_str());
   std::string msh = file;
   if (has_suffix(file, ".geo")) {
-    PetscCall(PetscMkdir(fd->output_dir));
+    PetscCall(MakeOutputDir(fd));
     msh = std::string(fd->output_dir) + "/mesh.msh";
   }
   std::string err, cells, faces;
