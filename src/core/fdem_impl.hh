@@ -172,5 +172,7 @@ PetscErrorCode OutputClose(FDem);
 PetscErrorCode OutputMonitor(TS, PetscInt, PetscReal, Vec, void *);
 PetscErrorCode WriteFields(FDem, PetscInt step, PetscReal t, Vec U);
 PetscErrorCode CloseFields(FDem);
+// Fragments (groups of elements still linked by unbroken joints) of state U: fragments_NNNNNNNN.csv.
+PetscErrorCode WriteFragments(FDem, PetscInt step, PetscReal t, Vec U);
 PetscErrorCode RegisterCentralDifference();
 } // namespace fdem
