@@ -62,7 +62,7 @@ PETSC_EXTERN PetscErrorCode FDemGetLumpedMass(FDem, Vec *);
 
 /* Results */
 typedef struct {
-  PetscReal kinetic, elastic, joint_elastic, fracture_dissipated, damping_dissipated, external_work, contact, total;
+  PetscReal kinetic, elastic, joint_elastic, fracture_dissipated, damping_dissipated, external_work, contact, friction_dissipated, total;
   PetscInt  broken_joints, damaged_joints;
 } FDemEnergies;
 PETSC_EXTERN PetscErrorCode FDemComputeEnergies(FDem, Vec U, FDemEnergies *);

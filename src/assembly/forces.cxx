@@ -3,6 +3,7 @@
 // displacement slots of a local vector; DMLocalToGlobal(ADD) then sums the
 // contributions to nodes of ghost cells into their owners (PETSC-NOTES "Parallel").
 #include "core/fdem_impl.hh"
+#include "contact/contact_assembly.hh"
 #include "kernels/joint_2d.hh"
 
 namespace fdem {
@@ -26,6 +27,7 @@ void element_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restr
   const fdem::Region *regions = fd->regions.data();
   const PetscInt  *ej_all = fd->elem_edge_joint.data();
   const PetscReal *jf     = fd->joints.force.data();
+  const PetscReal *cf     = fd->contact && fd->contact->enabled ? fd->contact->elem_force.data() : nullptr;
   PetscReal dp = 0, W = 0;
   for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
     NodeMat<kDim> x, v, fe = NodeMat<kDim>::Zero();
@@ -50,6 +52,9 @@ void element_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restr
       fe(0, s0) += fj[0]; fe(1, s0) += fj[1];
       fe(0, s1) += fj[2]; fe(1, s1) += fj[3];
     }
+    if (cf) // contact forces of this cell, summed pair by pair in the global pair order
+      for (int k = 0; k < nen; ++k)
+        for (int d = 0; d < kDim; ++d) fe(d, k) += cf[6 * e + 2 * k + d];
     for (int k = 0; k < nen; ++k)
       for (int d = 0; d < kDim; ++d) f[uo[nen * e + k] + d] += fe(d, k);
   }
@@ -107,6 +112,7 @@ PetscErrorCode AssembleForcesLocal(FDem fd, Vec Uloc, Vec Floc, PetscReal *dampi
   PetscCall(PetscLogEventBegin(EV_Joint, 0, 0, 0, 0));
   joint_loop<false>(fd, u, f, nullptr);
   PetscCall(PetscLogEventEnd(EV_Joint, 0, 0, 0, 0));
+  PetscCall(ContactForces(fd, u, false));
   PetscCall(PetscLogEventBegin(EV_Element, 0, 0, 0, 0));
   element_loop(fd, u, f, &acc);
   PetscCall(PetscLogFlops(180.0 * fd->n_owned_cells));
@@ -167,6 +173,7 @@ PetscErrorCode FDemComputeEnergiesImpl(FDem fd, Vec U, FDemEnergies *E)
   PetscScalar *f;
   PetscCall(VecGetArray(fd->Floc, &f));
   joint_loop<true>(fd, u, f, &acc);
+  PetscCall(ContactForces(fd, u, true));
   element_loop(fd, u, f, &acc);
   PetscCall(VecRestoreArray(fd->Floc, &f));
   const Joints &J = fd->joints;
@@ -198,9 +205,10 @@ PetscErrorCode FDemComputeEnergiesImpl(FDem fd, Vec U, FDemEnergies *E)
   PetscCall(VecRestoreArrayRead(fd->mass, &m));
   PetscCall(VecRestoreArrayRead(U, &ug));
   // Dissipation and external work are integrated per rank over its own elements and nodes.
-  PetscReal loc[6] = {kin, acc.elastic, acc.joint_elastic, acc.fracture, grav, fd->damping_dissipated}, glob[6];
+  const PetscReal contact = fd->contact ? fd->contact->energy : 0;
+  PetscReal loc[8] = {kin, acc.elastic, acc.joint_elastic, acc.fracture, grav, fd->damping_dissipated, contact, fd->friction_dissipated}, glob[8];
   PetscReal locw = fd->external_work, globw;
-  PetscCall(MPIU_Allreduce(loc, glob, 6, MPIU_REAL, MPIU_SUM, comm));
+  PetscCall(MPIU_Allreduce(loc, glob, 8, MPIU_REAL, MPIU_SUM, comm));
   PetscCall(MPIU_Allreduce(&locw, &globw, 1, MPIU_REAL, MPIU_SUM, comm));
   PetscInt cnt[2] = {acc.broken, acc.damaged}, gcnt[2];
   PetscCall(MPIU_Allreduce(cnt, gcnt, 2, MPIU_INT, MPI_SUM, comm));
@@ -210,8 +218,9 @@ PetscErrorCode FDemComputeEnergiesImpl(FDem fd, Vec U, FDemEnergies *E)
   E->fracture_dissipated = glob[3];
   E->damping_dissipated  = glob[5];
   E->external_work       = globw + glob[4];
-  E->contact             = 0;
-  E->total               = E->kinetic + E->elastic + E->joint_elastic + E->fracture_dissipated + E->damping_dissipated + E->contact - E->external_work;
+  E->contact             = glob[6];
+  E->friction_dissipated = glob[7];
+  E->total = E->kinetic + E->elastic + E->joint_elastic + E->fracture_dissipated + E->damping_dissipated + E->contact + E->friction_dissipated - E->external_work;
   E->broken_joints       = gcnt[0];
   E->damaged_joints      = gcnt[1];
   PetscFunctionReturn(0);

@@ -1,4 +1,5 @@
 // FDem object: package registration, create/destroy, options, set-up, view.
+#include "contact/contact_assembly.hh"
 #include "core/fdem_impl.hh"
 
 #include <cstring>
@@ -79,6 +80,7 @@ PetscErrorCode FDemDestroy(FDem *fd)
   PetscCall(VecDestroy(&(*fd)->U_initial));
   PetscCall(VecDestroy(&(*fd)->Gwork));
   PetscCall(DMDestroy(&(*fd)->dm));
+  PetscCall(ContactDestroy(*fd));
   (*fd)->~_p_FDem();
   PetscCall(PetscHeaderDestroy(fd));
   PetscFunctionReturn(0);
@@ -177,6 +179,7 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(PetscOptionsRealArray("-fdem_output_times", "Times of field outputs t1,t2,... (s), besides -fdem_output_interval", "FDemSetUpTS", times, &nt, &set));
   if (set) fd->output_times.assign(times, times + nt);
   PetscCall(PetscOptionsBool("-fdem_write_fields", "Write fields.h5 (off: CSV files only)", "FDemSetUpTS", fd->write_fields, &fd->write_fields, nullptr));
+  PetscCall(ContactSetFromOptions(fd, PetscOptionsObject));
   PetscCall(PetscOptionsStringArray("-fdem_probes", "Names of probe points; each needs -fdem_probe_<name> x,y", "FDemSetUp", names, &n, &set));
   if (set) {
     fd->probes.clear();
@@ -356,6 +359,7 @@ PetscErrorCode FDemSetUp(FDem fd)
   PetscOptionsEnd();
   PetscCall(BuildDiscretisation(fd));
   PetscCall(compute_mass(fd));
+  PetscCall(ContactSetUp(fd));
   PetscCall(courant_estimates(fd));
   PetscCall(ComputeCriticalTimeStep(fd, fd->critical_dt_max_iterations));
   PetscCall(LocateProbes(fd));

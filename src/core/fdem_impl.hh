@@ -12,6 +12,7 @@
 #include "kernels/elastic_simplex.hh"
 
 namespace fdem {
+struct ContactState;
 
 constexpr int kDim = 2; // the assembly is written for simplices of dimension kDim
 
@@ -119,6 +120,8 @@ struct _p_FDem {
   std::vector<PetscInt>  elem_uoff, elem_voff; // kDim+1 per element
   std::vector<PetscReal> elem_Xref;            // kDim*(kDim+1) per element
   std::vector<PetscInt>  elem_edge_joint;      // per edge k (nodes k, k+1): 2*joint + side (0 = A, 1 = B), or -1
+  std::vector<char>      elem_edge_free;       // per edge: on the boundary or against another region (owned cells)
+  fdem::ContactState    *contact = nullptr;    // contact between elements (src/contact/contact_assembly.cxx)
   fdem::Joints joints;
   // Owned points of the global vector: offset (into the local part of the global vector) and dofs per field.
   std::vector<PetscInt>  gpoint_off, gpoint_n;
@@ -135,7 +138,7 @@ struct _p_FDem {
   PetscReal prev_damping_power = 0, prev_external_power = 0;
   PetscBool have_prev_power = PETSC_FALSE, has_damping = PETSC_FALSE, has_power = PETSC_FALSE, warned_dt = PETSC_FALSE;
   Vec       Gwork = nullptr;
-  PetscReal damping_dissipated = 0, external_work = 0;
+  PetscReal damping_dissipated = 0, external_work = 0, friction_dissipated = 0, prev_friction_power = 0;
   Vec       U_initial = nullptr;     // for the work of gravity
   // ---- output/monitor state ----
   FILE     *history = nullptr, *probes_csv = nullptr;
@@ -174,5 +177,7 @@ PetscErrorCode WriteFields(FDem, PetscInt step, PetscReal t, Vec U);
 PetscErrorCode CloseFields(FDem);
 // Fragments (groups of elements still linked by unbroken joints) of state U: fragments_NNNNNNNN.csv.
 PetscErrorCode WriteFragments(FDem, PetscInt step, PetscReal t, Vec U);
+// The same, also giving (on every rank) the fragment number of each owned cell, n_owned_cells values.
+PetscErrorCode WriteFragments(FDem, PetscInt step, PetscReal t, Vec U, std::vector<PetscReal> *cell_fragment);
 PetscErrorCode RegisterCentralDifference();
 } // namespace fdem

@@ -110,7 +110,17 @@ inline JointTraction joint_traction(double delta, double slip, double committed_
     if constexpr (kEnergy) t.energy = 0.5 * j.stiffness * (delta * delta + slip * slip);
     return t;
   }
-  if (committed_damage >= 1.0) { t.damage = 1.0; return t; } // broken: contact only
+  if (committed_damage >= 1.0) {
+    // A broken point carries no tension or shear, but still keeps the faces
+    // from passing through each other while the joint's other point holds
+    // (contact between the two cells starts only when both points are broken).
+    t.damage = 1.0;
+    if (delta < 0) {
+      t.normal = 2.0 * m.tensile_strength * delta / j.delta_p;
+      if constexpr (kEnergy) t.energy = m.tensile_strength * delta * delta / j.delta_p;
+    }
+    return t;
+  }
   const double r0 = delta * j.inv_delta_p;
   if (committed_damage == 0.0 && r0 <= 1.0 && m.shear_strength == 0.0) {
     // Intact, before the peak (nearly every joint, nearly every step): the

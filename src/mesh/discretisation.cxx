@@ -258,6 +258,27 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     J.damage.insert(J.damage.end(), {0.0, 0.0});
     J.trial.insert(J.trial.end(), {0.0, 0.0});
   }
+  // Free edges of owned cells, as far as the mesh says (METHOD Sec. 5: only a
+  // cell with a free face can touch anything): on the mesh boundary or against
+  // another region. Edges behind a joint become free when it breaks.
+  fd->elem_edge_free.assign(nen * fd->n_cells, 0);
+  for (PetscInt f = fStart; f < fEnd; ++f) {
+    PetscInt ns;
+    const PetscInt *supp, *cone;
+    PetscCall(DMPlexGetSupportSize(dm, f, &ns));
+    PetscCall(DMPlexGetSupport(dm, f, &supp));
+    PetscCall(DMPlexGetCone(dm, f, &cone));
+    const bool free_face = ns == 1 || (ns == 2 && cell_region[supp[0] - cStart] != cell_region[supp[1] - cStart]);
+    if (!free_face) continue;
+    for (PetscInt i = 0; i < ns; ++i) {
+      const PetscInt e = cell_elem[supp[i] - cStart];
+      if (e >= fd->n_owned_cells) continue; // a ghost's faces are not all local
+      for (int k = 0; k < nen; ++k) {
+        const PetscInt v0 = elem_verts[e][k], v1 = elem_verts[e][(k + 1) % nen];
+        if ((v0 == cone[0] && v1 == cone[1]) || (v0 == cone[1] && v1 == cone[0])) fd->elem_edge_free[nen * e + k] = 1;
+      }
+    }
+  }
   // Contiguous copies for the force loops (no double indirection per node).
   fd->elem_uoff.resize(nen * fd->n_cells);
   fd->elem_voff.resize(nen * fd->n_cells);

@@ -3,6 +3,7 @@
 // power iteration on the force evaluation itself (so elements, joints and
 // constraints enter exactly as in the run). A geometric (Courant) estimate of
 // elements and joints alone is kept for the report.
+#include "contact/contact_assembly.hh"
 #include "core/fdem_impl.hh"
 
 #include <cmath>
@@ -85,6 +86,8 @@ PetscErrorCode ComputeCriticalTimeStep(FDem fd, PetscInt max_iterations)
   // The Rayleigh quotient approaches omega_max^2 from below: keep a 2% margin on dt.
   // Rounded down to 6 significant digits: partitions sum the Rayleigh quotient
   // in different orders, and must still pick bit-identical time steps.
+  // Contact adds its stiffness on top (not present in the initial state).
+  if (fd->contact && fd->contact->enabled) lambda += fd->contact->omega2;
   PetscReal dtc = lambda > 0 ? 0.98 * 2.0 / std::sqrt(lambda) : PETSC_MAX_REAL;
   if (lambda > 0) {
     const PetscReal scale = std::pow(10.0, std::floor(std::log10(dtc)) - 5);

@@ -1,5 +1,6 @@
 // Configuring a caller's TS (METHOD.md Sec. 2): RHS, default scheme, the
 // time-step check, damage commit and energy accounting once per accepted step.
+#include "contact/contact_assembly.hh"
 #include "core/fdem_impl.hh"
 
 #include <petsc/private/tsimpl.h>
@@ -63,13 +64,17 @@ PetscErrorCode FDemPostStep(TS ts)
   PetscCall(PetscObjectTypeCompare((PetscObject)ts, TSFDEMCD, &cd));
   // Central differences evaluated the forces at the new positions already; other
   // schemes' last evaluation was a stage: evaluate the powers at the accepted state.
-  if (!cd && (fd->has_damping || fd->has_power)) PetscCall(FDemComputeRHS(fd, t, U, fd->Gwork));
+  if (!cd && (fd->has_damping || fd->has_power || (fd->contact && fd->contact->enabled))) PetscCall(FDemComputeRHS(fd, t, U, fd->Gwork));
   const PetscReal h = t - tprev;
   fd->damping_dissipated += 0.5 * h * (fd->prev_damping_power + fd->last_damping_power);
   fd->external_work += 0.5 * h * (fd->prev_external_power + fd->last_external_power);
   fd->prev_damping_power  = fd->last_damping_power;
   fd->prev_external_power = fd->last_external_power;
-  PetscCall(CommitDamage(fd, U, cd || fd->has_damping || fd->has_power)); // the last RHS saw these positions
+  if (fd->contact && fd->contact->enabled) { // friction power <= 0: dissipation
+    fd->friction_dissipated -= 0.5 * h * (fd->prev_friction_power + fd->contact->friction_power);
+    fd->prev_friction_power = fd->contact->friction_power;
+  }
+  PetscCall(CommitDamage(fd, U, cd || fd->has_damping || fd->has_power || (fd->contact && fd->contact->enabled))); // the last RHS saw these positions
   fd->steps_done++;
   PetscFunctionReturn(0);
 }

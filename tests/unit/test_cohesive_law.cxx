@@ -218,16 +218,20 @@ TEST(JointTraction, DamageIsIrreversibleAndReloadingNeverRegainsStrength)
   }
 }
 
-TEST(JointTraction, BrokenPointCarriesNoTraction)
+// A broken point carries no tension and no shear; in compression it keeps the
+// penalty 2 ft delta/delta_p (the faces must not pass through each other while
+// the joint's other point still holds and contact is not yet active).
+TEST(JointTraction, BrokenPointCarriesNoTensionNorShear)
 {
   const CohesiveProperties m = glass(SofteningCurve{}, kFs);
   const JointScales j        = joint_scales(m, kH);
   for (double delta : {-j.delta_p, -0.3 * j.delta_p, 0.0, 0.5 * j.delta_p, 2 * j.delta_c})
     for (double slip : {0.0, 0.5 * j.slip_p, -0.5 * j.slip_p}) {
       const JointTraction t = joint_traction(delta, slip, 1.0, m, j);
-      EXPECT_EQ(t.normal, 0.0);
+      const double expect = delta < 0 ? 2.0 * kFt * delta / j.delta_p : 0.0;
+      EXPECT_NEAR(t.normal, expect, 4 * eps * kFt); // same formula as the intact compressive branch
       EXPECT_EQ(t.shear, 0.0);
-      EXPECT_EQ(t.energy, 0.0);
+      EXPECT_NEAR(t.energy, delta < 0 ? kFt * delta * delta / j.delta_p : 0.0, 4 * eps * kFt * j.delta_p);
       EXPECT_EQ(t.damage, 1.0);
     }
 }

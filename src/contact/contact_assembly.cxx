@@ -1,0 +1,310 @@
+// Contact phase of the force evaluation (METHOD.md Sec. 5): the elements with a
+// free face (mesh boundary, another region, a broken joint) are gathered,
+// searched for candidate pairs with the cell grid (only when some node may
+// have moved by half the buffer, or the active set changed), and every
+// candidate pair touching an owned element gets Munjiza's potential force.
+#include "contact/contact_assembly.hh"
+#include "contact/contact_kernel.hh"
+
+#include <algorithm>
+#include <numeric>
+
+namespace fdem {
+
+namespace {
+
+constexpr int nen = kDim + 1;
+// Record of an active element: key(2) x(6) v(6) Xref(6) region intact_mask
+constexpr int kRecord = 2 + 6 + 6 + 6 + 2;
+
+bool joint_broken(const Joints &J, PetscInt j) { return J.damage[2 * j] >= 1.0 && J.damage[2 * j + 1] >= 1.0; }
+
+// Bit k set: edge k of element e is glued by an intact joint.
+int intact_mask(FDem fd, PetscInt e)
+{
+  int m = 0;
+  for (int k = 0; k < nen; ++k) {
+    const PetscInt ej = fd->elem_edge_joint[nen * e + k];
+    if (ej >= 0 && !joint_broken(fd->joints, ej >> 1)) m |= 1 << k;
+  }
+  return m;
+}
+
+bool has_free_edge(FDem fd, PetscInt e)
+{
+  for (int k = 0; k < nen; ++k) {
+    const PetscInt ej = fd->elem_edge_joint[nen * e + k];
+    if (fd->elem_edge_free[nen * e + k] || (ej >= 0 && joint_broken(fd->joints, ej >> 1))) return true;
+  }
+  return false;
+}
+
+// Pairs that never touch through contact (decided on reference positions):
+// - glued: they share an edge (two reference points) whose joint is intact;
+// - corner neighbours: they share exactly one mesh vertex. Their corners
+//   overlap whenever the glued glass around the vertex is compressed, which
+//   the joints already resist; counting it again as contact stiffens the
+//   model far beyond the critical step (measured: unstable at 0.3 of it).
+//   Faces behind a broken joint share two vertices and do touch.
+bool excluded(const PetscReal *ra, const PetscReal *rb)
+{
+  const PetscReal *Xa = ra + 14, *Xb = rb + 14;
+  auto same = [](const PetscReal *p, const PetscReal *q) { return p[0] == q[0] && p[1] == q[1]; };
+  int shared = 0, sa[2] = {-1, -1};
+  for (int k = 0; k < nen; ++k)
+    for (int l = 0; l < nen; ++l)
+      if (same(Xa + 2 * k, Xb + 2 * l)) {
+        if (shared < 2) sa[shared] = k;
+        shared++;
+      }
+  if (shared == 1) return true;
+  if (shared != 2) return false;
+  // The shared edge of a: slots sa[0] < sa[1]; edge k joins slots k and k+1.
+  const int k = (sa[1] == sa[0] + 1) ? sa[0] : sa[1];
+  return ((int)ra[21] >> k) & 1;
+}
+
+PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
+{
+  ContactState &C    = *fd->contact;
+  MPI_Comm      comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt   size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  // The active set changes only when joints break.
+  PetscInt broken = 0;
+  for (PetscInt j = 0; j < fd->joints.size(); ++j) broken += joint_broken(fd->joints, j);
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &broken, 1, MPIU_INT, MPI_SUM, comm));
+  const bool new_set = broken != C.active_signature;
+  if (new_set) {
+    C.local_active.clear();
+    for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
+      if (has_free_edge(fd, e)) C.local_active.push_back(e);
+  }
+  std::vector<PetscReal> mine(kRecord * C.local_active.size());
+  for (size_t i = 0; i < C.local_active.size(); ++i) {
+    const PetscInt e = C.local_active[i];
+    PetscReal     *r = &mine[kRecord * i];
+    r[0] = fd->elem_key[kDim * e];
+    r[1] = fd->elem_key[kDim * e + 1];
+    for (int k = 0; k < nen; ++k)
+      for (int d = 0; d < kDim; ++d) {
+        const PetscInt a = nen * e + k;
+        r[2 + 2 * k + d]  = fd->elem_Xref[kDim * a + d] + u[fd->elem_uoff[a] + d];
+        r[8 + 2 * k + d]  = u[fd->elem_voff[a] + d];
+        r[14 + 2 * k + d] = fd->elem_Xref[kDim * a + d];
+      }
+    r[20] = fd->elem_region[e];
+    r[21] = intact_mask(fd, e);
+  }
+  std::vector<PetscReal> all;
+  std::vector<int>       counts(size), displs(size);
+  if (size == 1) all.swap(mine);
+  else {
+    int n = (int)mine.size();
+    PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
+    for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+    all.resize(displs[size - 1] + counts[size - 1]);
+    PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPIU_REAL, all.data(), counts.data(), displs.data(), MPIU_REAL, comm));
+  }
+  const PetscInt nact = (PetscInt)(all.size() / kRecord);
+  if (new_set) {
+    // Global order by key, identical on every rank and in serial.
+    std::vector<PetscInt> perm(nact);
+    std::iota(perm.begin(), perm.end(), 0);
+    std::sort(perm.begin(), perm.end(), [&](PetscInt a, PetscInt b) {
+      return std::lexicographical_compare(&all[kRecord * a], &all[kRecord * a + 2], &all[kRecord * b], &all[kRecord * b + 2]);
+    });
+    C.order.assign(nact, 0);
+    for (PetscInt s = 0; s < nact; ++s) C.order[perm[s]] = s;
+    C.owner_local.assign(nact, -1);
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(comm, &rank));
+    const PetscInt first = size == 1 ? 0 : displs[rank] / kRecord;
+    for (size_t i = 0; i < C.local_active.size(); ++i) C.owner_local[C.order[first + i]] = C.local_active[i];
+    C.tri_nodes.resize(nen * nact);
+    std::iota(C.tri_nodes.begin(), C.tri_nodes.end(), 0);
+    C.active_signature = broken;
+    C.grid_valid       = false;
+  }
+  C.records.resize(all.size());
+  for (PetscInt g = 0; g < nact; ++g) std::copy(&all[kRecord * g], &all[kRecord * g + kRecord], &C.records[kRecord * C.order[g]]);
+  C.xy.resize(6 * nact);
+  for (PetscInt s = 0; s < nact; ++s) std::copy(&C.records[kRecord * s + 2], &C.records[kRecord * s + 8], &C.xy[6 * s]);
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
+PetscErrorCode ContactSetFromOptions(FDem fd, PetscOptionItems *PetscOptionsObject)
+{
+  PetscFunctionBeginUser;
+  if (!fd->contact) fd->contact = new ContactState();
+  ContactState &C = *fd->contact;
+  PetscBool     on = C.enabled ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(PetscOptionsBool("-fdem_contact", "Contact between elements not glued by an intact joint (METHOD Sec. 5)", "FDemSetUp", on, &on, nullptr));
+  C.enabled = on;
+  PetscCall(PetscOptionsReal("-fdem_contact_penalty", "Contact penalty Ep of every region pair, 0: 10 x the largest E (Pa)", "FDemSetUp", C.penalty, &C.penalty, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_contact_friction", "Coulomb friction coefficient of every region pair (-)", "FDemSetUp", C.friction, &C.friction, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_contact_slip_velocity", "Slip speed below which friction is regularised (viscous) (m/s)", "FDemSetUp", C.slip_velocity_scale, &C.slip_velocity_scale, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_contact_buffer", "Detection buffer (Verlet skin); 0: a fifth of the median element size (m)", "FDemSetUp", C.buffer, &C.buffer, nullptr));
+  PetscCall(PetscOptionsBool("-fdem_contact_conservative", "Exactly conservative nodal distribution of Munjiza's force (same resultant and torque)", "FDemSetUp", C.conservative, &C.conservative, nullptr));
+  PetscCheck(C.penalty >= 0 && C.friction >= 0 && C.slip_velocity_scale > 0 && C.buffer >= 0, PetscObjectComm((PetscObject)fd), PETSC_ERR_USER_INPUT,
+             "-fdem_contact_penalty, _friction, _buffer must be >= 0 and -fdem_contact_slip_velocity > 0");
+  PetscFunctionReturn(0);
+}
+
+// Per region pair: -fdem_contact_<a>_<b>_penalty, -fdem_contact_<a>_<b>_friction (either order).
+static PetscErrorCode pair_options(FDem fd, PetscOptionItems *PetscOptionsObject)
+{
+  ContactState &C = *fd->contact;
+  const size_t  n = fd->regions.size();
+  PetscFunctionBeginUser;
+  PetscReal Emax = 0;
+  for (auto &r : fd->regions) Emax = std::max(Emax, r.youngs_modulus);
+  const PetscReal Ep = C.penalty > 0 ? C.penalty : 10 * Emax;
+  C.pair_penalty.assign(n * n, Ep);
+  C.pair_friction.assign(n * n, C.friction);
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = a; b < n; ++b) {
+      char opt[256];
+      PetscReal v;
+      PetscBool set;
+      for (int swap = 0; swap < 2; ++swap) {
+        const std::string &A = fd->regions[swap ? b : a].name, &B = fd->regions[swap ? a : b].name;
+        if (swap && a == b) break;
+        PetscCall(PetscSNPrintf(opt, sizeof opt, "-fdem_contact_%s_%s_penalty", A.c_str(), B.c_str()));
+        v = C.pair_penalty[a * n + b];
+        PetscCall(PetscOptionsReal(opt, "Contact penalty of this region pair (Pa)", "FDemSetUp", v, &v, &set));
+        if (set) C.pair_penalty[a * n + b] = C.pair_penalty[b * n + a] = v;
+        PetscCall(PetscSNPrintf(opt, sizeof opt, "-fdem_contact_%s_%s_friction", A.c_str(), B.c_str()));
+        v = C.pair_friction[a * n + b];
+        PetscCall(PetscOptionsReal(opt, "Friction coefficient of this region pair (-)", "FDemSetUp", v, &v, &set));
+        if (set) C.pair_friction[a * n + b] = C.pair_friction[b * n + a] = v;
+      }
+    }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactSetUp(FDem fd)
+{
+  ContactState &C    = *fd->contact;
+  MPI_Comm      comm = PetscObjectComm((PetscObject)fd);
+  PetscFunctionBeginUser;
+  if (!C.enabled) PetscFunctionReturn(0);
+  PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM contact between region pairs", "FDem");
+  PetscCall(pair_options(fd, PetscOptionsObject));
+  PetscOptionsEnd();
+  C.elem_force.assign(6 * fd->n_cells, 0.0);
+  C.pair_force.assign(2 * fd->regions.size() * fd->regions.size(), 0.0);
+  // Buffer: a fifth of the median element size.
+  if (C.buffer == 0) {
+    std::vector<PetscReal> h(fd->n_owned_cells);
+    for (PetscInt e = 0; e < fd->n_owned_cells; ++e) h[e] = std::sqrt(2 * fd->elem_volume[e] / fd->thickness);
+    PetscReal med = 0;
+    if (!h.empty()) {
+      std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+      med = h[h.size() / 2];
+    }
+    PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &med, 1, MPIU_REAL, MPIU_MAX, comm));
+    C.buffer = 0.2 * med;
+  }
+  // Stiffness of a contact against the lightest node of an element that can
+  // touch: a face pushed into a face takes F = 4.5 Ep d per unit thickness
+  // (flat-face closed form of the kernel), against two nodal masses.
+  Vec                ml;
+  const PetscScalar *m;
+  PetscCall(DMGetLocalVector(fd->dm, &ml));
+  PetscCall(DMGlobalToLocal(fd->dm, fd->mass, INSERT_VALUES, ml));
+  PetscCall(VecGetArrayRead(ml, &m));
+  PetscReal w2 = 0, Epmax = *std::max_element(C.pair_penalty.begin(), C.pair_penalty.end());
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
+    bool free_edge = false;
+    for (int k = 0; k < nen; ++k) free_edge = free_edge || fd->elem_edge_free[nen * e + k] || fd->elem_edge_joint[nen * e + k] >= 0;
+    if (!free_edge) continue;
+    for (int k = 0; k < nen; ++k) w2 = std::max(w2, 2 * 4.5 * Epmax * fd->thickness / m[fd->elem_uoff[nen * e + k]]);
+  }
+  PetscCall(VecRestoreArrayRead(ml, &m));
+  PetscCall(DMRestoreLocalVector(fd->dm, &ml));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &w2, 1, MPIU_REAL, MPIU_MAX, comm));
+  C.omega2 = w2;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
+{
+  ContactState &C = *fd->contact;
+  PetscFunctionBeginUser;
+  std::fill(C.elem_force.begin(), C.elem_force.end(), 0.0);
+  std::fill(C.pair_force.begin(), C.pair_force.end(), 0.0);
+  C.energy = C.friction_power = 0;
+  if (!C.enabled) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(EV_Contact, 0, 0, 0, 0));
+  PetscCall(gather_active(fd, u));
+  const PetscInt nact = (PetscInt)C.owner_local.size();
+  if (!C.grid_valid || C.grid.needs_rebuild(C.xy.data())) {
+    PetscCall(PetscLogEventBegin(EV_Detect, 0, 0, 0, 0));
+    const size_t n = fd->regions.size();
+    C.grid.set_exclude_callback([&C, fd, n](int i, int j) {
+      const PetscReal *ri = &C.records[kRecord * i], *rj = &C.records[kRecord * j];
+      const PetscInt   a = (PetscInt)ri[20], b = (PetscInt)rj[20];
+      if (a == b && fd->regions[a].discretisation == Discretisation::fem) return true; // one shared-node body
+      if (C.owner_local[i] < 0 && C.owner_local[j] < 0) return true;                 // another rank's pair
+      (void)n;
+      return excluded(ri, rj);
+    });
+    try {
+      C.grid.build(C.xy.data(), C.tri_nodes.data(), (int)nact, nullptr, C.buffer);
+    } catch (const std::exception &ex) {
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED, "Contact detection failed (%s): the state has probably blown up; reduce -ts_dt", ex.what());
+    }
+    C.grid_valid = true;
+    C.searches++;
+    PetscCall(PetscLogEventEnd(EV_Detect, 0, 0, 0, 0));
+  }
+  const size_t n  = fd->regions.size();
+  PetscInt     touching = 0;
+  for (const auto &pr : C.grid.pairs()) {
+    const int        i = pr.first, j = pr.second;
+    const PetscReal *ri = &C.records[kRecord * i], *rj = &C.records[kRecord * j];
+    const Eigen::Map<const contact::Tri> xi(ri + 2), xj(rj + 2), vi(ri + 8), vj(rj + 8);
+    const PetscInt a = (PetscInt)ri[20], b = (PetscInt)rj[20];
+    const PetscReal Ep = C.pair_penalty[a * n + b], mu = C.pair_friction[a * n + b];
+    contact::ContactResult r = C.conservative ? contact::triangle_contact_conservative(xi, xj, Ep) : contact::triangle_contact(xi, xj, Ep, energy);
+    if (!r.touching) continue;
+    if (mu > 0) contact::add_friction(r, xi, xj, vi, vj, mu, C.slip_velocity_scale);
+    const PetscReal t = fd->thickness;
+    if (C.owner_local[i] >= 0) {
+      PetscReal *f = &C.elem_force[6 * C.owner_local[i]];
+      for (int k = 0; k < nen; ++k)
+        for (int d = 0; d < kDim; ++d) f[2 * k + d] += t * r.force_c(d, k);
+      // This rank owns the pair's first element: it accounts for the pair.
+      C.energy += t * r.energy;
+      C.friction_power += t * r.friction_power;
+      for (int d = 0; d < kDim; ++d) {
+        const PetscReal on_b = -t * r.force_c.row(d).sum(); // force on b's element from a's
+        C.pair_force[2 * (a * n + b) + d] += on_b;
+        C.pair_force[2 * (b * n + a) + d] -= on_b;
+      }
+      touching++;
+    }
+    if (C.owner_local[j] >= 0) {
+      PetscReal *f = &C.elem_force[6 * C.owner_local[j]];
+      for (int k = 0; k < nen; ++k)
+        for (int d = 0; d < kDim; ++d) f[2 * k + d] += t * r.force_t(d, k);
+    }
+  }
+  C.pairs_touching = touching;
+  PetscCall(PetscLogEventEnd(EV_Contact, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactDestroy(FDem fd)
+{
+  PetscFunctionBeginUser;
+  delete fd->contact;
+  fd->contact = nullptr;
+  PetscFunctionReturn(0);
+}
+
+} // namespace fdem

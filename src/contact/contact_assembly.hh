@@ -1,0 +1,41 @@
+// Contact between discrete elements (METHOD.md Sec. 5) inside the force
+// evaluation: which elements take part, detection, pair forces.
+#pragma once
+#include "contact/contact_grid.hh"
+#include "core/fdem_impl.hh"
+
+namespace fdem {
+
+// State of the contact phase. Active elements (owned ones with a free face)
+// of every rank are gathered on every rank each evaluation, in one global
+// order (by element key), so that any two elements can meet whatever ranks
+// they live on (fragments travel freely) and every rank computes the pairs
+// touching its own elements in the same order as a serial run.
+struct ContactState {
+  bool      enabled = false;
+  PetscReal penalty = 0, friction = 0, slip_velocity_scale = 1e-3, buffer = 0;
+  PetscBool conservative = PETSC_TRUE;
+  std::vector<PetscReal> pair_penalty, pair_friction; // n_regions^2
+  contact::ContactGrid grid;
+  // Local active elements and the global gathered set (record = kRecord doubles).
+  std::vector<PetscInt>  local_active;   // owned element indices with a free face
+  std::vector<PetscReal> records;        // gathered, in global key order
+  std::vector<PetscInt>  order;          // gathered position -> sorted position
+  std::vector<PetscInt>  owner_local;    // sorted position -> local element (or -1)
+  std::vector<double>    xy;             // current node coordinates, 6 per sorted element
+  std::vector<int>       tri_nodes;      // 3 per sorted element
+  PetscInt  active_signature = -1;       // broken joints when the active set was made
+  bool      grid_valid = false;
+  std::vector<PetscReal> elem_force;     // contact forces on the owned elements, 6 per element
+  // Results of the last evaluation (this rank's share: pairs whose first element it owns).
+  PetscReal energy = 0, friction_power = 0, omega2 = 0;
+  std::vector<PetscReal> pair_force;     // force on region b from region a: [(a*n+b)*2 + d]
+  PetscInt  searches = 0, pairs_touching = 0;
+};
+
+PetscErrorCode ContactSetFromOptions(FDem, PetscOptionItems *);
+PetscErrorCode ContactSetUp(FDem);
+PetscErrorCode ContactForces(FDem, const PetscScalar *ulocal, bool energy);
+PetscErrorCode ContactDestroy(FDem);
+
+} // namespace fdem
