@@ -3,7 +3,7 @@
 #   scripts/run-example.sh [EXAMPLE]     EXAMPLE: a folder of examples/ (default bar-spall)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-example=${1:-bar-spall}
+example=${1:-beam-short}
 bash scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)" --target impact
