@@ -142,6 +142,7 @@ struct _p_FDem {
   Vec       U_initial = nullptr;     // for the work of gravity
   // ---- output/monitor state ----
   FILE     *history = nullptr, *probes_csv = nullptr;
+  PetscBool output_opened = PETSC_FALSE;
   PetscInt  next_output_index = 0;
   PetscReal next_output_time = 0;
   PetscInt  output_count = 0;
