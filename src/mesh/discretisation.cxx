@@ -121,6 +121,19 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     if (!is_fdem(c))
       for (PetscInt v : verts[c - cStart]) fem_vertex[v - vStart] = 1;
   }
+  {
+    // A vertex carries shared-node dofs if any cell of a shared-node region holds
+    // it on any rank: the owner and every copy must agree (max over the point SF).
+    PetscSF sf;
+    PetscCall(DMGetPointSF(dm, &sf));
+    std::vector<PetscInt> leaf(pEnd - pStart, 0), root(pEnd - pStart, 0);
+    for (PetscInt v = vStart; v < vEnd; ++v) leaf[v - pStart] = root[v - pStart] = fem_vertex[v - vStart];
+    PetscCall(PetscSFReduceBegin(sf, MPIU_INT, leaf.data(), root.data(), MPI_MAX));
+    PetscCall(PetscSFReduceEnd(sf, MPIU_INT, leaf.data(), root.data(), MPI_MAX));
+    PetscCall(PetscSFBcastBegin(sf, MPIU_INT, root.data(), leaf.data(), MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(sf, MPIU_INT, root.data(), leaf.data(), MPI_REPLACE));
+    for (PetscInt v = vStart; v < vEnd; ++v) fem_vertex[v - vStart] = (char)(leaf[v - pStart] || root[v - pStart]);
+  }
   for (PetscInt c = cStart; c < cEnd; ++c) {
     if (!is_fdem(c)) continue;
     for (PetscInt f = 0; f < 2; ++f) PetscCall(PetscSectionSetFieldDof(s, c, f, nen * kDim));

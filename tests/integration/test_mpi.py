@@ -2,7 +2,8 @@
 """MPI: at 2 ranks, history.csv and probes.csv equal the serial run to a
 relative 1e-10 (per column, relative to the column's largest magnitude, so
 that entries near zero are compared at the column's scale), for bar-spall
-(through fracture) and beam-vibration (the coarse half beam, elastic).
+(through fracture), beam-vibration (the coarse half beam, elastic) and the
+short beam impact (contact and fracture, fragments crossing the rank boundary).
 Each node sums its forces in the same order on any partition (joints across
 ranks are computed on both sides), so the dynamics agree to round-off; only
 the global sums of the energies are added in another order."""
@@ -14,6 +15,9 @@ cases = {
                   "-fdem_progress_interval", "0", "-fdem_probes", "tip", "-fdem_probe_tip", "0.0101,0.002"],
     "beam-vibration": ["-options_file", "tests/integration/beam_half.opts", "-fdem_mesh_parameters", "nx=100",
                        "-ts_max_time", "1e-3", "-fdem_output_interval", "2e-4", "-fdem_write_fields", "1"],
+    # contact (projectile on glass, crack faces, fragments) and fracture, across the rank boundary
+    "beam-short": ["-options_file", "tests/integration/beam_short.opts", "-ts_max_time", "4e-5",
+                   "-fdem_write_fields", "0", "-fdem_progress_interval", "0"],
 }
 for name, args in cases.items():
     _, serial = T.run(args)
@@ -30,6 +34,8 @@ for name, args in cases.items():
                     worst, col = d, n
         T.check(worst <= 1e-10, "%s %s: largest relative difference %.2e (%s)" % (name, f, worst, col or "-"))
     h = T.csv(serial + "/history.csv")
-    if name == "bar-spall":
-        T.check(h["broken_joints"][-1] > 0, "bar-spall broke (%d joints) in both runs" % h["broken_joints"][-1])
+    hp = T.csv(par + "/history.csv")
+    if name != "beam-vibration":
+        T.check(h["broken_joints"][-1] > 0 and h["broken_joints"][-1] == hp["broken_joints"][-1],
+                "%s: %d joints broken in serial, %d at 2 ranks" % (name, h["broken_joints"][-1], hp["broken_joints"][-1]))
 T.finish()
