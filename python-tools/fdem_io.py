@@ -526,6 +526,15 @@ def length_unit(peak):
     return 1e6, "\u00b5m"
 
 
+def argument_parser(doc):
+    """The tools' argparse parser: first paragraph of the docstring as the
+    description, the rest as the epilog."""
+    import argparse
+    return argparse.ArgumentParser(description=doc.split("\n\n")[0],
+                                   formatter_class=argparse.RawDescriptionHelpFormatter,
+                                   epilog="\n\n".join(doc.split("\n\n")[1:]))
+
+
 def use_agg():
     import matplotlib
     matplotlib.use("Agg")

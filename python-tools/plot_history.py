@@ -111,9 +111,7 @@ def plot(h, png, title=None):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog="\n\n".join(__doc__.split("\n\n")[1:]))
+    ap = fdem_io.argument_parser(__doc__)
     ap.add_argument("output_dir", help="solver output directory containing history.csv")
     ap.add_argument("-o", "--output", help="PNG to write (default OUTPUT_DIR/history.png)")
     ap.add_argument("--title", help="figure title (default: the history.csv path)")

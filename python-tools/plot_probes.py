@@ -130,9 +130,7 @@ def plot(table, panels, png, ref=None, label=None, ref_label=None):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog="\n\n".join(__doc__.split("\n\n")[1:]))
+    ap = fdem_io.argument_parser(__doc__)
     ap.add_argument("output_dir", help="solver output directory containing probes.csv")
     ap.add_argument("--probe", action="append", metavar="NAME", help="probe(s) to plot")
     ap.add_argument("--quantity", action="append", metavar="Q",

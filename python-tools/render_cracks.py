@@ -331,9 +331,7 @@ def join_negative_values(argv, options=("--xlim", "--ylim", "--times", "--time",
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog="\n\n".join(__doc__.split("\n\n")[1:]))
+    ap = fdem_io.argument_parser(__doc__)
     ap.add_argument("output_dir", help="solver output directory containing fields.h5")
     sel = ap.add_mutually_exclusive_group()
     sel.add_argument("--step", type=int, metavar="N", help="output step number (default: last)")

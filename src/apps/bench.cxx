@@ -4,9 +4,13 @@
 //   fdem-bench [-bench_sizes 20000,80000] [-bench_steps 200] [-bench_fracture 1]
 //   mpiexec -n 2 fdem-bench ...
 #include <fdem/fdem.h>
+#include "contact/contact_grid.hh"
 #include <petsc/private/logimpl.h>
 
+#include <chrono>
 #include <cmath>
+#include <random>
+#include <vector>
 #include <cstdio>
 #include <string>
 
@@ -25,10 +29,46 @@ static PetscErrorCode event_time(const char *name, PetscReal *t)
   PetscFunctionReturn(0);
 }
 
+// Contact detection alone: one search (grid build) over n random triangles of
+// a 2D glass-fragment cloud at constant density, so O(N) shows as a flat
+// ns per triangle per search.
+static void bench_detection(const std::vector<int> &sizes)
+{
+  std::printf("%12s %12s %16s %16s %12s\n", "triangles", "pairs", "search (ms)", "ns/triangle", "rebuild-check (ns/tri)");
+  for (int n : sizes) {
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> U(0, 1);
+    const double L = std::sqrt((double)n) * 1e-3, h = 1e-3; // ~1 triangle per h^2
+    std::vector<double> xy(6 * (size_t)n);
+    std::vector<int>    tri(3 * (size_t)n);
+    for (int i = 0; i < n; ++i) {
+      const double x = L * U(rng), y = L * U(rng), a = 6.283185307 * U(rng);
+      for (int k = 0; k < 3; ++k) {
+        xy[6 * i + 2 * k]     = x + 0.6 * h * std::cos(a + 2.0944 * k);
+        xy[6 * i + 2 * k + 1] = y + 0.6 * h * std::sin(a + 2.0944 * k);
+        tri[3 * i + k]        = 3 * i + k;
+      }
+    }
+    fdem::contact::ContactGrid g;
+    double best = 1e300, check = 1e300;
+    for (int rep = 0; rep < 5; ++rep) {
+      auto t0 = std::chrono::steady_clock::now();
+      g.build(xy.data(), tri.data(), n, nullptr, 0.2 * h);
+      auto t1 = std::chrono::steady_clock::now();
+      volatile bool r = g.needs_rebuild(xy.data());
+      (void)r;
+      auto t2 = std::chrono::steady_clock::now();
+      best  = std::min(best, std::chrono::duration<double>(t1 - t0).count());
+      check = std::min(check, std::chrono::duration<double>(t2 - t1).count());
+    }
+    std::printf("%12d %12zu %16.2f %16.1f %12.1f\n", n, g.pairs().size(), 1e3 * best, 1e9 * best / n, 1e9 * check / n);
+  }
+}
+
 int main(int argc, char **argv)
 {
   PetscInt    sizes[8] = {20000, 80000}, nsizes = 8, steps = 200;
-  PetscBool   fracture = PETSC_TRUE;
+  PetscBool   fracture = PETSC_TRUE, detection = PETSC_FALSE;
   PetscMPIInt size, rank;
 
   PetscCall(PetscInitialize(&argc, &argv, nullptr, usage));
@@ -39,8 +79,14 @@ int main(int argc, char **argv)
   PetscCall(PetscOptionsIntArray("-bench_sizes", "Approximate numbers of triangles", "", sizes, &nsizes, &set));
   if (!set) nsizes = 2;
   PetscCall(PetscOptionsInt("-bench_steps", "Time steps per size", "", steps, &steps, nullptr));
+  PetscCall(PetscOptionsBool("-bench_detection", "Time contact detection at 3 sizes (10k, 40k, 160k triangles) and stop", "", detection, &detection, nullptr));
   PetscCall(PetscOptionsBool("-bench_fracture", "Breakable joints (ft, Gf) instead of elastic glue", "", fracture, &fracture, nullptr));
   PetscOptionsEnd();
+  if (detection) {
+    if (rank == 0) bench_detection({10000, 40000, 160000});
+    PetscCall(PetscFinalize());
+    return 0;
+  }
   PetscCall(PetscLogDefaultBegin());
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%10s %8s %8s %10s %10s %10s %10s %10s %10s\n", "elements", "joints", "ranks", "step", "elements", "joints",
                         "commit", "rhs-other", "step-other"));
