@@ -5,6 +5,7 @@ foreach(src ${FDEM_UNIT_TESTS})
   add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/support/gtest_petsc_main.cxx)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE fdem GTest::gtest)
+  target_compile_definitions(${name} PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_test(NAME unit.${name} COMMAND ${name})
 endforeach()
 

@@ -79,6 +79,7 @@ PetscErrorCode FDemDestroy(FDem *fd)
   PetscCall(VecDestroy(&(*fd)->Fglob));
   PetscCall(VecDestroy(&(*fd)->U_initial));
   PetscCall(VecDestroy(&(*fd)->Gwork));
+  PetscCall(VecDestroy(&(*fd)->Fext));
   PetscCall(DMDestroy(&(*fd)->dm));
   PetscCall(ContactDestroy(*fd));
   (*fd)->~_p_FDem();
@@ -328,6 +329,62 @@ PetscErrorCode check_unused_options(FDem fd)
 
 } // namespace
 
+namespace {
+
+// Region and boundary names of a caller's DM (FDemSetDM): the values of its
+// "Cell Sets" and "Face Sets" labels (gmsh physical tags, as DMPlex imports
+// them). A value v is named after a label holding exactly that stratum if the
+// DM has one (-dm_plex_gmsh_use_regions makes one per physical name), else
+// "cells<v>" / "faces<v>".
+PetscErrorCode names_of_label(DM dm, const char *label, const char *prefix, std::vector<std::pair<int, std::string>> *names)
+{
+  DMLabel         l;
+  IS              vis;
+  const PetscInt *vals;
+  PetscInt        nv, nlabels;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLabel(dm, label, &l));
+  if (!l) PetscFunctionReturn(0);
+  PetscCall(DMLabelGetValueIS(l, &vis));
+  PetscCall(ISGetLocalSize(vis, &nv));
+  PetscCall(ISGetIndices(vis, &vals));
+  PetscCall(DMGetNumLabels(dm, &nlabels));
+  for (PetscInt i = 0; i < nv; ++i) {
+    std::string name = std::string(prefix) + std::to_string(vals[i]);
+    PetscInt    n0;
+    PetscCall(DMLabelGetStratumSize(l, vals[i], &n0));
+    for (PetscInt k = 0; k < nlabels; ++k) {
+      const char *lname;
+      DMLabel     other;
+      PetscInt    n1;
+      PetscCall(DMGetLabelName(dm, k, &lname));
+      if (!strcmp(lname, label) || !strcmp(lname, "depth") || !strcmp(lname, "celltype") || strstr(lname, " Sets")) continue;
+      PetscCall(DMGetLabelByNum(dm, k, &other));
+      PetscCall(DMLabelGetStratumSize(other, vals[i], &n1));
+      if (n1 == n0 && n0 > 0) name = lname;
+    }
+    names->push_back({(int)vals[i], name});
+  }
+  PetscCall(ISRestoreIndices(vis, &vals));
+  PetscCall(ISDestroy(&vis));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode NamesFromDM(FDem fd, std::vector<std::pair<int, std::string>> *cells, std::vector<std::pair<int, std::string>> *faces)
+{
+  PetscInt dim;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetDimension(fd->dm, &dim));
+  PetscCheck(dim == kDim, PetscObjectComm((PetscObject)fd), PETSC_ERR_SUP, "FDemSetDM: the DM is %" PetscInt_FMT "D; this build assembles %dD simplices", dim, kDim);
+  PetscCall(names_of_label(fd->dm, "Cell Sets", "cells", cells));
+  PetscCall(names_of_label(fd->dm, "Face Sets", "faces", faces));
+  PetscCheck(!cells->empty(), PetscObjectComm((PetscObject)fd), PETSC_ERR_USER_INPUT, "FDemSetDM: the DM has no \"Cell Sets\" label to name its regions by");
+  if (!fd->mesh_file[0]) PetscCall(PetscStrncpy(fd->mesh_file, "(caller's DM)", sizeof fd->mesh_file));
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
 PetscErrorCode FDemSetUp(FDem fd)
 {
   MPI_Comm comm = PetscObjectComm((PetscObject)fd);
@@ -352,7 +409,7 @@ PetscErrorCode FDemSetUp(FDem fd)
     }
     PetscCall(LoadMesh(fd, &fd->dm, &cells, &faces));
   } else {
-    SETERRQ(comm, PETSC_ERR_SUP, "FDemSetDM: give the mesh as a file (-fdem_mesh); a DM without gmsh names is not supported yet");
+    PetscCall(NamesFromDM(fd, &cells, &faces));
   }
   PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM regions and boundaries (per physical name of the mesh)", "FDem");
   PetscCall(SetRegionsFromOptions(fd, PetscOptionsObject, cells, faces));

@@ -137,7 +137,8 @@ struct _p_FDem {
   PetscReal last_damping_power = 0, last_external_power = 0;
   PetscReal prev_damping_power = 0, prev_external_power = 0;
   PetscBool have_prev_power = PETSC_FALSE, has_damping = PETSC_FALSE, has_power = PETSC_FALSE, warned_dt = PETSC_FALSE;
-  Vec       Gwork = nullptr;
+  Vec       Gwork = nullptr, Fext = nullptr; // Fext: the host's forces of the last evaluation
+  PetscReal last_user_power = 0;
   PetscReal damping_dissipated = 0, external_work = 0, friction_dissipated = 0, prev_friction_power = 0;
   Vec       U_initial = nullptr;     // for the work of gravity
   // ---- output/monitor state ----

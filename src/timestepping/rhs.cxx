@@ -41,9 +41,10 @@ PetscErrorCode FDemComputeForces(FDem fd, PetscReal t, Vec U, Vec F)
   }
   PetscReal user_power = 0;
   if (fd->external_force) {
-    // The host's forces, kept apart for their work: W = integral f . v dt.
-    Vec Fext;
-    PetscCall(DMGetGlobalVector(fd->dm, &Fext));
+    // The host's forces, kept apart for their work W = integral f . v dt (the
+    // post-step evaluates f . v again with the step's final velocity).
+    if (!fd->Fext) PetscCall(DMCreateGlobalVector(fd->dm, &fd->Fext));
+    Vec Fext = fd->Fext;
     PetscCall(VecZeroEntries(Fext));
     PetscCall(fd->external_force(fd, t, U, Fext, fd->external_ctx));
     const PetscScalar *fe, *u;
@@ -56,9 +57,8 @@ PetscErrorCode FDemComputeForces(FDem fd, PetscReal t, Vec U, Vec F)
     PetscCall(VecRestoreArrayRead(U, &u));
     PetscCall(VecRestoreArrayRead(Fext, &fe));
     PetscCall(VecAXPY(F, 1.0, Fext));
-    PetscCall(DMRestoreGlobalVector(fd->dm, &Fext));
   }
-  fd->last_external_power = user_power;
+  fd->last_external_power = fd->last_user_power = user_power;
   PetscFunctionReturn(0);
 }
 

@@ -65,6 +65,22 @@ PetscErrorCode FDemPostStep(TS ts)
   // Central differences evaluated the forces at the new positions already; other
   // schemes' last evaluation was a stage: evaluate the powers at the accepted state.
   if (!cd && (fd->has_damping || fd->has_power || (fd->contact && fd->contact->enabled))) PetscCall(FDemComputeRHS(fd, t, U, fd->Gwork));
+  if (cd && fd->external_force && fd->Fext) {
+    // The last evaluation saw the half-step velocity; the host's power is
+    // f(n+1) . v(n+1), so the trapezoidal work is exact for a constant force.
+    const PetscScalar *fe, *u;
+    PetscReal          P = 0;
+    PetscCall(VecGetArrayRead(fd->Fext, &fe));
+    PetscCall(VecGetArrayRead(U, &u));
+    for (size_t p = 0; p < fd->gpoint_off.size(); ++p) {
+      const PetscInt o = fd->gpoint_off[p], n = fd->gpoint_n[p];
+      for (PetscInt i = 0; i < n; ++i) P += fe[o + i] * u[o + n + i];
+    }
+    PetscCall(VecRestoreArrayRead(U, &u));
+    PetscCall(VecRestoreArrayRead(fd->Fext, &fe));
+    fd->last_external_power += P - fd->last_user_power;
+    fd->last_user_power = P;
+  }
   const PetscReal h = t - tprev;
   fd->damping_dissipated += 0.5 * h * (fd->prev_damping_power + fd->last_damping_power);
   fd->external_work += 0.5 * h * (fd->prev_external_power + fd->last_external_power);
