@@ -153,6 +153,12 @@ PetscErrorCode WriteFields(FDem fd, PetscInt step, PetscReal t, Vec U)
     PetscCall(write_vec(fd, "damage", nd, 1, [&](PetscInt i, PetscScalar *b) {
       b[0] = std::min(1.0, std::max(J.damage[2 * damaged[i]], J.damage[2 * damaged[i] + 1]));
     }));
+    // Energy each joint has dissipated (J, for the model's thickness), METHOD Sec. 4.
+    PetscCall(write_vec(fd, "dissipated", nd, 1, [&](PetscInt i, PetscScalar *b) {
+      const PetscInt                      j = damaged[i];
+      const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
+      b[0] = J.area[j] * (kernels::joint_dissipated_energy(J.damage[2 * j], m, J.scales[j]) + kernels::joint_dissipated_energy(J.damage[2 * j + 1], m, J.scales[j]));
+    }));
     PetscCall(PetscViewerHDF5PopGroup(fd->h5));
   }
   PetscCall(PetscViewerHDF5PopGroup(fd->h5));
@@ -183,6 +189,7 @@ PetscErrorCode WriteFields(FDem fd, PetscInt step, PetscReal t, Vec U)
     j += " <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" + std::to_string(nd_global) + "\"/>\n";
     j += " <Geometry GeometryType=\"XY\">" + data_item((std::string(group) + "/joints/coordinates").c_str(), 2 * nd_global, kDim) + "</Geometry>\n";
     j += " <Attribute Name=\"damage\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/joints/damage").c_str(), nd_global, 1) + "</Attribute>\n";
+    j += " <Attribute Name=\"dissipated\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/joints/dissipated").c_str(), nd_global, 1) + "</Attribute>\n";
     j += "</Grid>\n";
     fd->xdmf_joints += j;
     PetscCall(write_xdmf(fd, "joints.xdmf", fd->xdmf_joints));

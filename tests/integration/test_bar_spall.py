@@ -28,6 +28,12 @@ for mesh in ["bar-spall", "bar-spall-fine"]:
             T.check(abs(area - 1.6e-3) < 1e-6 and np.all(abs(mid[:, 0] - 0.01) < 1e-9),
                     "%s: crack along the ligament, area %.6e m^2 (1.6e-3)" % (tag, area))
             T.check(abs(ratio - 1) < 0.01, "%s: dissipated / (Gf x area) = %.5f" % (tag, ratio))
+            import h5py
+            with h5py.File(out + "/fields.h5", "r") as f:
+                g = f["steps"][sorted(f["steps"].keys())[-1]]
+                per_joint = g["joints/dissipated"][:].sum()
+            T.check(abs(per_joint / h["fracture_dissipated"][-1] - 1) < 1e-10,
+                    "%s: energy dissipated per joint (fields.h5) sums to history's %.6e J" % (tag, h["fracture_dissipated"][-1]))
             scale = max(h["kinetic"].max(), h["elastic"].max())
             drift = abs(h["total_energy"][-1] - h["total_energy"][0]) / scale
             T.check(drift < 1e-3, "%s: energy balance error %.2e of the largest energy" % (tag, drift))
