@@ -86,7 +86,9 @@ PetscErrorCode FDemComputeRHS(FDem fd, PetscReal t, Vec U, Vec G)
 }
 
 // Initial state: zero displacement, the regions' initial velocities, the
-// prescribed boundary velocities; clamped and fixed nodes at rest.
+// prescribed boundary velocities; clamped and fixed nodes at rest. Velocities
+// are mass-weighted over the owned elements and summed over ranks, so a shared
+// vertex gets its value whichever rank holds its elements.
 PetscErrorCode FDemCreateState(FDem fd, Vec *U)
 {
   Vec          Ul;
@@ -101,23 +103,39 @@ PetscErrorCode FDemCreateState(FDem fd, Vec *U)
   // Clamped-clamped beam, first mode: beta L = 4.730040745, sigma = (cosh - cos)/(sinh - sin).
   const PetscReal beta = 4.730040744862704, sig = (std::cosh(beta) - std::cos(beta)) / (std::sinh(beta) - std::sin(beta));
   auto mode = [&](PetscReal xi) { return std::cosh(beta * xi) - std::cos(beta * xi) - sig * (std::sinh(beta * xi) - std::sin(beta * xi)); };
-  for (PetscInt e = 0; e < fd->n_cells; ++e) {
-    const Region &r = fd->regions[fd->elem_region[e]];
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
+    const Region   &r  = fd->regions[fd->elem_region[e]];
+    const PetscReal me = r.density * fd->elem_volume[e] / (kDim + 1);
     for (int k = 0; k <= kDim; ++k) {
       const PetscInt n = fd->elem_nodes[(kDim + 1) * e + k];
+      PetscReal      v[kDim];
       for (int d = 0; d < kDim; ++d) {
-        ul[fd->node_v[n] + d] = r.initial_velocity[d];
-        for (int c = 0; c < kDim; ++c) ul[fd->node_v[n] + d] += r.initial_velocity_gradient[kDim * d + c] * fd->node_X[kDim * n + c];
+        v[d] = r.initial_velocity[d];
+        for (int c = 0; c < kDim; ++c) v[d] += r.initial_velocity_gradient[kDim * d + c] * fd->node_X[kDim * n + c];
       }
       if (r.has_mode_profile) {
         const PetscReal xi = (fd->node_X[kDim * n] - r.mode_profile[0]) / (r.mode_profile[1] - r.mode_profile[0]);
-        ul[fd->node_v[n] + 1] += (xi >= 0 && xi <= 1) ? r.mode_profile[2] * mode(xi) / mode(0.5) : 0.0;
+        v[1] += (xi >= 0 && xi <= 1) ? r.mode_profile[2] * mode(xi) / mode(0.5) : 0.0;
       }
+      for (int d = 0; d < kDim; ++d) ul[fd->node_v[n] + d] += me * v[d];
     }
   }
   PetscCall(VecRestoreArray(Ul, &ul));
-  PetscCall(DMLocalToGlobal(fd->dm, Ul, INSERT_VALUES, *U));
+  PetscCall(VecZeroEntries(*U));
+  PetscCall(DMLocalToGlobal(fd->dm, Ul, ADD_VALUES, *U));
   PetscCall(DMRestoreLocalVector(fd->dm, &Ul));
+  {
+    const PetscScalar *m;
+    PetscScalar       *u;
+    PetscCall(VecGetArrayRead(fd->mass, &m));
+    PetscCall(VecGetArray(*U, &u));
+    for (size_t p = 0; p < fd->gpoint_off.size(); ++p) {
+      const PetscInt o = fd->gpoint_off[p], n = fd->gpoint_n[p];
+      for (PetscInt i = 0; i < n; ++i) u[o + n + i] = m[o + n + i] > 0 ? u[o + n + i] / m[o + n + i] : 0.0;
+    }
+    PetscCall(VecRestoreArray(*U, &u));
+    PetscCall(VecRestoreArrayRead(fd->mass, &m));
+  }
   PetscScalar *u;
   PetscCall(VecGetArray(*U, &u));
   for (size_t p = 0; p < fd->gpoint_off.size(); ++p) {
