@@ -327,7 +327,7 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     for (int d = 0; d < kDim; ++d)
       if (component < 0 || component == d) ca[fd->node_u[node] + d] = std::max(ca[fd->node_u[node] + d], code);
   };
-  for (PetscInt e = 0; e < fd->n_cells; ++e)
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) // owned cells; the MAX reduce below tells the other ranks
     if (fd->regions[fd->elem_region[e]].fixed)
       for (int k = 0; k < nen; ++k) mark_node(fd->elem_nodes[nen * e + k], 1);
   for (size_t b = 0; b < fd->boundaries.size(); ++b) {
@@ -360,17 +360,18 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     PetscCall(ISDestroy(&is));
   }
   {
-    // Owners take the largest code their ghosts carry (reduce with MAX on the dof SF).
-    PetscSF  dof_sf;
-    PetscInt nl;
-    PetscCall(VecGetLocalSize(cl, &nl));
-    std::vector<PetscScalar> leaves(ca, ca + nl);
+    // Owners take the largest code of every local copy: reduce with MAX over the
+    // section SF, whose leaves are local-vector dofs and roots global-vector dofs.
+    PetscSF      dof_sf;
+    PetscScalar *ga;
+    PetscCall(VecZeroEntries(cg));
     PetscCall(DMGetSectionSF(dm, &dof_sf));
-    PetscCall(PetscSFReduceBegin(dof_sf, MPIU_SCALAR, leaves.data(), ca, MPI_MAX));
-    PetscCall(PetscSFReduceEnd(dof_sf, MPIU_SCALAR, leaves.data(), ca, MPI_MAX));
+    PetscCall(VecGetArray(cg, &ga));
+    PetscCall(PetscSFReduceBegin(dof_sf, MPIU_SCALAR, ca, ga, MPI_MAX));
+    PetscCall(PetscSFReduceEnd(dof_sf, MPIU_SCALAR, ca, ga, MPI_MAX));
+    PetscCall(VecRestoreArray(cg, &ga));
   }
   PetscCall(VecRestoreArray(cl, &ca));
-  PetscCall(DMLocalToGlobal(dm, cl, INSERT_VALUES, cg));
 
   // Owned points of the global vector, for the pointwise (mass, constraint) loop.
   PetscInt rstart;

@@ -38,12 +38,13 @@ for name, args in cases.items():
     if name != "beam-vibration":
         T.check(h["broken_joints"][-1] > 0 and h["broken_joints"][-1] == hp["broken_joints"][-1],
                 "%s: %d joints broken in serial, %d at 2 ranks" % (name, h["broken_joints"][-1], hp["broken_joints"][-1]))
-# Initial state on a partition that puts shared-node vertices of the projectile
-# on a rank without their elements (C2 mesh A): the kinetic energy must be the
-# serial one (a regression: those vertices once started at rest).
+# Constraint codes are reduced onto their owners over the section SF: on C2
+# mesh A at 2 ranks a mix-up of local and global offsets there once fixed
+# random projectile nodes (kinetic energy 5-7% low, depending on the partition).
 args = ["-options_file", "examples/beam-cone/beam-cone.opts", "-ts_max_steps", "1", "-fdem_write_fields", "0"]
 _, serial = T.run(args)
-_, par = T.run(args, ranks=2)
-k1, k2 = T.csv(serial + "/history.csv")["kinetic"][0], T.csv(par + "/history.csv")["kinetic"][0]
-T.check(abs(k2 / k1 - 1) < 1e-12, "C2 mesh A initial kinetic energy %.10e J serial, %.10e J at 2 ranks" % (k1, k2))
+for attempt in range(3):  # the partitioner is not deterministic: try a few partitions
+    _, par = T.run(args, ranks=2)
+    k1, k2 = T.csv(serial + "/history.csv")["kinetic"][0], T.csv(par + "/history.csv")["kinetic"][0]
+    T.check(abs(k2 / k1 - 1) < 1e-12, "C2 mesh A initial kinetic energy %.10e J serial, %.10e J at 2 ranks (try %d)" % (k1, k2, attempt + 1))
 T.finish()
