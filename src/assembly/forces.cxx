@@ -136,7 +136,13 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
   PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
   const PetscInt nj = J.size();
   if (local_positions_current) { // the last force evaluation computed the trial damage here
-    for (PetscInt i = 0; i < 2 * nj; ++i) J.damage[i] = std::max(J.damage[i], J.trial[i]);
+    J.n_broken = 0;
+    for (PetscInt j = 0; j < nj; ++j) {
+      PetscReal *D = &J.damage[2 * j];
+      D[0]         = std::max(D[0], J.trial[2 * j]);
+      D[1]         = std::max(D[1], J.trial[2 * j + 1]);
+      J.n_broken += D[0] >= 1.0 && D[1] >= 1.0;
+    }
     PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
     PetscFunctionReturn(0);
   }
@@ -154,6 +160,8 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
     D[0] = std::max(D[0], trial[0]);
     D[1] = std::max(D[1], trial[1]);
   }
+  J.n_broken = 0;
+  for (PetscInt j = 0; j < nj; ++j) J.n_broken += J.damage[2 * j] >= 1.0 && J.damage[2 * j + 1] >= 1.0;
   PetscCall(VecRestoreArrayRead(Ul, &u));
   PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
   PetscFunctionReturn(0);

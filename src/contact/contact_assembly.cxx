@@ -72,8 +72,7 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
   // The active set changes only when joints break.
-  PetscInt broken = 0;
-  for (PetscInt j = 0; j < fd->joints.size(); ++j) broken += joint_broken(fd->joints, j);
+  PetscInt broken = fd->joints.n_broken; // joints only break in the post-step commit
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &broken, 1, MPIU_INT, MPI_SUM, comm));
   const bool new_set = broken != C.active_signature;
   if (new_set) {

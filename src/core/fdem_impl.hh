@@ -68,6 +68,7 @@ struct Joints {
   std::vector<PetscReal> trial;      // trial damage of the last force evaluation, 2 per joint
   std::vector<char>      owned;      // this rank owns the face
   std::vector<PetscReal> force;      // forces on A0 A1 B0 B1 of the last evaluation, 8 per joint
+  PetscInt n_broken = 0;             // joints with both points broken, kept by CommitDamage
   // Hot-loop copies: local-vector offsets of the 4 nodes' displacements and their reference coordinates.
   std::vector<PetscInt>  uoff;       // 4 per joint
   std::vector<PetscReal> Xref;       // 8 per joint

@@ -226,12 +226,19 @@ TEST(ElasticRigidMotion, RotatedAndTranslatedElementHasNoForceNorEnergy)
   }
 }
 
-TEST(ElasticRigidMotion, RotatedTetrahedronHasNoForce)
+// An irregular tetrahedron of size ~1 m, shared by the 3D tests.
+N3 reference_tetrahedron()
 {
   N3 X;
   X << 0.0, 1.0, 0.2, 0.3, //
       0.0, 0.1, 0.9, 0.2,  //
       0.0, 0.05, 0.1, 0.8;
+  return X;
+}
+
+TEST(ElasticRigidMotion, RotatedTetrahedronHasNoForce)
+{
+  const N3 X = reference_tetrahedron();
   const Element<3> e       = make_element<3>(X);
   const ElasticConstants c = elastic_constants(kE, kNu, false, 0.0);
   const Mat<3> R = Eigen::AngleAxisd(1.1, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
@@ -286,10 +293,7 @@ TEST(ElasticEnergy, ForcesAreMinusTheEnergyGradient)
 
 TEST(ElasticEnergy, ForcesAreMinusTheEnergyGradientIn3D)
 {
-  N3 X;
-  X << 0.0, 1.0, 0.2, 0.3, //
-      0.0, 0.1, 0.9, 0.2,  //
-      0.0, 0.05, 0.1, 0.8;
+  const N3 X = reference_tetrahedron();
   const Element<3> e       = make_element<3>(X);
   const ElasticConstants c = elastic_constants(kE, kNu, false, 0.0);
   NodeMat<3> x             = X;
