@@ -149,7 +149,6 @@ struct _p_FDem {
   PetscReal next_output_time = 0;
   PetscInt  output_count = 0;
   PetscLogDouble wall_start = 0;
-  PetscInt  steps_done = 0;
   std::string xdmf_cells, xdmf_joints; // accumulated XDMF grid entries
   PetscViewer h5 = nullptr;
   PetscInt  cell_offset = 0;           // first global output cell of this rank

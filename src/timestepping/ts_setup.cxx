@@ -91,7 +91,6 @@ PetscErrorCode FDemPostStep(TS ts)
     fd->prev_friction_power = fd->contact->friction_power;
   }
   PetscCall(CommitDamage(fd, U, cd || fd->has_damping || fd->has_power || (fd->contact && fd->contact->enabled))); // the last RHS saw these positions
-  fd->steps_done++;
   PetscFunctionReturn(0);
 }
 
