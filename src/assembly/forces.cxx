@@ -90,6 +90,8 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
     if constexpr (kEnergy) if (J.owned[j]) acc->joint_elastic += r.energy;
     J.trial[2 * j]     = r.damage[0];
     J.trial[2 * j + 1] = r.damage[1];
+    if (r.damage[0] >= 1.0 || r.damage[1] >= 1.0) // rare: a point is or becomes broken
+      for (int i = 0; i < 2; ++i) J.trial_release[2 * j + i] = kernels::joint_break_release(r, i, D[i], J.area[j], regions[J.region[j]].cohesive, J.scales[j]);
     for (int i = 0; i < 4; ++i) {
       out[2 * i]     = fj[i].x();
       out[2 * i + 1] = fj[i].y();
@@ -136,12 +138,15 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
   PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
   const PetscInt nj = J.size();
   if (local_positions_current) { // the last force evaluation computed the trial damage here
-    J.n_broken = 0;
+    J.n_broken = J.n_broken_points = 0;
     for (PetscInt j = 0; j < nj; ++j) {
       PetscReal *D = &J.damage[2 * j];
-      D[0]         = std::max(D[0], J.trial[2 * j]);
-      D[1]         = std::max(D[1], J.trial[2 * j + 1]);
+      for (int i = 0; i < 2; ++i) {
+        if (D[i] < 1.0 && J.trial[2 * j + i] >= 1.0) J.released[j] += J.trial_release[2 * j + i];
+        D[i] = std::max(D[i], J.trial[2 * j + i]);
+      }
       J.n_broken += D[0] >= 1.0 && D[1] >= 1.0;
+      J.n_broken_points += (D[0] >= 1.0) + (D[1] >= 1.0);
     }
     PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
     PetscFunctionReturn(0);
@@ -153,15 +158,19 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
     if (!m.fracture()) continue;
     PetscReal *D = &J.damage[2 * j];
     if (D[0] >= 1.0 && D[1] >= 1.0) continue;
-    kernels::Vec2 x[4];
+    kernels::Vec2 x[4], f[4] = {kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero()};
     gather_joint(J, u, j, x);
-    PetscReal trial[2];
-    kernels::joint_damage_2d(x, D, m, J.scales[j], trial);
-    D[0] = std::max(D[0], trial[0]);
-    D[1] = std::max(D[1], trial[1]);
+    const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(x, J.area[j], D, m, J.scales[j], f);
+    for (int i = 0; i < 2; ++i) {
+      J.released[j] += kernels::joint_break_release(r, i, D[i], J.area[j], m, J.scales[j]);
+      D[i] = std::max(D[i], r.damage[i]);
+    }
   }
-  J.n_broken = 0;
-  for (PetscInt j = 0; j < nj; ++j) J.n_broken += J.damage[2 * j] >= 1.0 && J.damage[2 * j + 1] >= 1.0;
+  J.n_broken = J.n_broken_points = 0;
+  for (PetscInt j = 0; j < nj; ++j) {
+    J.n_broken += J.damage[2 * j] >= 1.0 && J.damage[2 * j + 1] >= 1.0;
+    J.n_broken_points += (J.damage[2 * j] >= 1.0) + (J.damage[2 * j + 1] >= 1.0);
+  }
   PetscCall(VecRestoreArrayRead(Ul, &u));
   PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -192,6 +201,7 @@ PetscErrorCode FDemComputeEnergiesImpl(FDem fd, Vec U, FDemEnergies *E)
     if (D[0] > 0 || D[1] > 0) {
       acc.damaged++;
       for (int i = 0; i < 2; ++i) acc.fracture += J.area[j] * kernels::joint_dissipated_energy(D[i], cm, J.scales[j]);
+      acc.fracture += J.released[j];
     }
     if (D[0] >= 1.0 && D[1] >= 1.0) acc.broken++;
   }

@@ -30,11 +30,17 @@ int intact_mask(FDem fd, PetscInt e)
   return m;
 }
 
+// An element can touch a third body once one of its edges is open: on the mesh
+// boundary, against another region, or behind a joint with at least one broken
+// point (its faces may then gape arbitrarily wide, and a fragment can enter the
+// gap; the two cells of that joint still stay out of contact with each other
+// until the joint is fully broken, decision 12).
 bool has_free_edge(FDem fd, PetscInt e)
 {
+  const Joints &J = fd->joints;
   for (int k = 0; k < nen; ++k) {
-    const PetscInt ej = fd->elem_edge_joint[nen * e + k];
-    if (fd->elem_edge_free[nen * e + k] || (ej >= 0 && joint_broken(fd->joints, ej >> 1))) return true;
+    const PetscInt ej = fd->elem_edge_joint[nen * e + k], j = ej >> 1;
+    if (fd->elem_edge_free[nen * e + k] || (ej >= 0 && (J.damage[2 * j] >= 1.0 || J.damage[2 * j + 1] >= 1.0))) return true;
   }
   return false;
 }
@@ -71,8 +77,8 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
   PetscMPIInt   size;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
-  // The active set changes only when joints break.
-  PetscInt broken = fd->joints.n_broken; // joints only break in the post-step commit
+  // The active set changes only when joint points break.
+  PetscInt broken = fd->joints.n_broken_points; // points only break in the post-step commit
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &broken, 1, MPIU_INT, MPI_SUM, comm));
   const bool new_set = broken != C.active_signature;
   if (new_set) {

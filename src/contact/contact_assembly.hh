@@ -24,7 +24,7 @@ struct ContactState {
   std::vector<PetscInt>  owner_local;    // sorted position -> local element (or -1)
   std::vector<double>    xy;             // current node coordinates, 6 per sorted element
   std::vector<int>       tri_nodes;      // 3 per sorted element
-  PetscInt  active_signature = -1;       // broken joints when the active set was made
+  PetscInt  active_signature = -1;       // broken joint points when the active set was made
   bool      grid_valid = false;
   std::vector<PetscReal> elem_force;     // contact forces on the owned elements, 6 per element
   // Results of the last evaluation (this rank's share: pairs whose first element it owns).

@@ -66,9 +66,12 @@ struct Joints {
   std::vector<kernels::JointScales> scales;
   std::vector<PetscReal> damage;     // committed damage, 2 per joint
   std::vector<PetscReal> trial;      // trial damage of the last force evaluation, 2 per joint
+  std::vector<PetscReal> trial_release; // elastic shear energy a point lets go if it breaks at that evaluation (J), 2 per joint
+  std::vector<PetscReal> released;   // elastic shear energy let go by broken points (J, dissipated), per joint
   std::vector<char>      owned;      // this rank owns the face
   std::vector<PetscReal> force;      // forces on A0 A1 B0 B1 of the last evaluation, 8 per joint
   PetscInt n_broken = 0;             // joints with both points broken, kept by CommitDamage
+  PetscInt n_broken_points = 0;      // joint points with D = 1 (the contact set changes with it)
   // Hot-loop copies: local-vector offsets of the 4 nodes' displacements and their reference coordinates.
   std::vector<PetscInt>  uoff;       // 4 per joint
   std::vector<PetscReal> Xref;       // 8 per joint

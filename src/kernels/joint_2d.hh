@@ -17,6 +17,17 @@ struct Joint2DResult {
   double energy     = 0;      // recoverable energy of the joint
 };
 
+// Current joint frame: tangent t along the mean of the two edges, normal n = t rotated by
+// -90 degrees; returns 1/|mean edge| (needed for the rotation term of the forces).
+inline double joint_frame_2d(const Vec2 x[4], Vec2 &t, Vec2 &n)
+{
+  const Vec2   mid     = 0.5 * ((x[1] - x[0]) + (x[3] - x[2]));
+  const double inv_len = 1.0 / mid.norm();
+  t                    = inv_len * mid;
+  n                    = Vec2(t.y(), -t.x());
+  return inv_len;
+}
+
 // x: current coordinates of A0, A1, B0, B1. A is the side for which A0->A1 runs
 // counter-clockwise around its cell, so its outward normal is t rotated by -90 degrees.
 // Forces are added to f (same node order).
@@ -25,9 +36,9 @@ inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const 
                                      const JointScales &j, Vec2 f[4])
 {
   Joint2DResult r;
-  Vec2 t = 0.5 * ((x[1] - x[0]) + (x[3] - x[2]));
-  t.normalize();
-  const Vec2 n(t.y(), -t.x());
+  Vec2         t, n;
+  const double inv_len = joint_frame_2d(x, t, n);
+  double       rotation_moment = 0; // sum_i w (tau_i delta_i - sigma_i s_i)
   for (int i = 0; i < 2; ++i) {
     const Vec2 gap = x[2 + i] - x[i];
     r.opening[i]   = gap.dot(n);
@@ -38,20 +49,31 @@ inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const 
     const Vec2 fi = area_weight * (tr.normal * n + tr.shear * t); // pulls B back to A
     f[i] += fi;
     f[2 + i] -= fi;
+    rotation_moment += area_weight * (tr.shear * r.opening[i] - tr.normal * r.slip[i]);
   }
+  // The opening and slip are measured along the joint's current direction, so
+  // turning it changes them too: d(delta_i) = ... - s_i dtheta, d(s_i) = ... + delta_i dtheta,
+  // dtheta = n.d(mid)/|mid|. Without this term the forces are not the gradient of the
+  // joint energy and a rotating, softening joint creates or destroys energy. It vanishes
+  // for the linear penalty (sigma = k delta, tau = k s), i.e. every intact, compressed joint.
+  const Vec2 fr = (0.5 * rotation_moment * inv_len) * n;
+  f[0] += fr;
+  f[2] += fr;
+  f[1] -= fr;
+  f[3] -= fr;
   return r;
 }
 
-// Trial damage only (used when committing after an accepted step).
-inline void joint_damage_2d(const Vec2 x[4], const double committed[2], const CohesiveProperties &m, const JointScales &j, double damage[2])
+// Energy a joint point lets go when it breaks in this evaluation (committed < 1,
+// trial damage 1): without shear strength its shear is an elastic penalty up to
+// the break, and that energy, 1/2 k s^2 per unit area, is dissipated by the
+// fracture (the normal traction z(1) ft is already zero there; with fs > 0 the
+// shear has softened to zero too). Zero for every other point.
+inline double joint_break_release(const Joint2DResult &r, int i, double committed, double area_weight, const CohesiveProperties &m,
+                                  const JointScales &j)
 {
-  Vec2 t = 0.5 * ((x[1] - x[0]) + (x[3] - x[2]));
-  t.normalize();
-  const Vec2 n(t.y(), -t.x());
-  for (int i = 0; i < 2; ++i) {
-    const Vec2 gap = x[2 + i] - x[i];
-    damage[i]      = joint_traction(gap.dot(n), gap.dot(t), committed[i], m, j).damage;
-  }
+  if (committed >= 1.0 || r.damage[i] < 1.0 || m.shear_strength > 0) return 0.0;
+  return 0.5 * area_weight * j.stiffness * r.slip[i] * r.slip[i];
 }
 
 } // namespace fdem::kernels

@@ -270,6 +270,8 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     J.scales.push_back(kernels::joint_scales(fd->regions[r].cohesive, L0));
     J.damage.insert(J.damage.end(), {0.0, 0.0});
     J.trial.insert(J.trial.end(), {0.0, 0.0});
+    J.trial_release.insert(J.trial_release.end(), {0.0, 0.0});
+    J.released.push_back(0.0);
   }
   // Free edges of owned cells, as far as the mesh says (METHOD Sec. 5: only a
   // cell with a free face can touch anything): on the mesh boundary or against

@@ -190,6 +190,14 @@ PetscErrorCode FDemWriteSummary(FDem fd, TS ts)
   PetscCall(PetscPrintf(comm, "Summary: %" PetscInt_FMT " steps to t = %.6e s, %" PetscInt_FMT " elements, %" PetscInt_FMT " joints, %d rank(s)\n", steps, (double)t,
                         fd->n_cells_global, fd->n_joints_global, size));
   PetscCall(PetscPrintf(comm, "Summary: wall time %.3f s, %.1f ns per element per step (%.1f ns x ranks)\n", wall, ns, ns * size));
+  if (fd->contact && fd->contact->enabled) {
+    const fdem::ContactState &C = *fd->contact;
+    PetscInt touching = C.pairs_touching;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &touching, 1, MPIU_INT, MPI_SUM, comm));
+    // Every rank searches the same gathered set, so the search count is global.
+    PetscCall(PetscPrintf(comm, "Summary: contact detection %" PetscInt_FMT " searches (one per %.0f steps); at the end %" PetscInt_FMT " elements can touch, %" PetscInt_FMT " pairs touch\n",
+                          C.searches, C.searches > 0 ? (double)steps / (double)C.searches : 0.0, (PetscInt)C.owner_local.size(), touching));
+  }
   PetscCall(PetscPrintf(comm, "Summary: output in %s/ (history.csv%s%s)\n", fd->output_dir, fd->probes.empty() ? "" : ", probes.csv",
                         fd->write_fields ? ", fields.h5, fields.xdmf, joints.xdmf" : ""));
   PetscFunctionReturn(0);

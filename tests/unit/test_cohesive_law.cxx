@@ -514,19 +514,87 @@ TEST(Joint2D, RigidTranslationGivesNoForce)
   for (int k = 0; k < 4; ++k) EXPECT_LT((f[k] - f0[k]).norm(), 1e-10 * f0[0].norm());
 }
 
-TEST(Joint2D, DamageHelperAgreesWithForceRoutine)
+TEST(Joint2D, BreakingPointLetsGoItsElasticShearEnergy)
 {
-  const CohesiveProperties m = glass(SofteningCurve{}, kFs);
+  // A slipped point opened past delta_c breaks in this evaluation: its shear traction drops
+  // from k s to 0, so the energy 1/2 k s^2 w it held is dissipated (counted once, at the break).
+  const CohesiveProperties m = glass();
   const JointScales j        = joint_scales(m, kH);
-  JointConfig c              = opened(kH, j.delta_p + 0.3 * (j.delta_c - j.delta_p), 0.2 * j.slip_p);
-  c.x[3] += Vec2(0.0, -0.5 * j.delta_p);
-  const double committed[2] = {0.1, 0.0};
+  const double w = 0.5 * kH, s = 0.3 * j.delta_p;
+  const JointConfig c = opened(kH, 1.1 * j.delta_c, s);
+  for (double committed : {0.0, 0.6, 1.0}) {
+    const double D[2] = {committed, committed};
+    Vec2 f[4] = {Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
+    const Joint2DResult r = joint_forces_2d(c.x, w, D, m, j, f);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(r.damage[i], 1.0);
+      const double expected = committed < 1.0 ? 0.5 * j.stiffness * s * s * w : 0.0; // an already broken point has nothing left
+      // The slip comes from coordinates of size h: relative round-off ~ 4 eps h / s, doubled by s^2.
+      EXPECT_NEAR(joint_break_release(r, i, committed, w, m, j), expected, 8 * eps * kH / s * 0.5 * j.stiffness * s * s * w);
+    }
+  }
+  // Below the envelope nothing breaks and nothing is let go.
+  const JointConfig c2 = opened(kH, 0.5 * j.delta_p, s);
+  const double D0[2] = {0.0, 0.0};
   Vec2 f[4] = {Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
-  const Joint2DResult r = joint_forces_2d(c.x, 1.0, committed, m, j, f);
-  double d[2];
-  joint_damage_2d(c.x, committed, m, j, d);
-  for (int i = 0; i < 2; ++i) {
-    EXPECT_EQ(d[i], r.damage[i]); // same arithmetic
-    EXPECT_GE(d[i], committed[i]);
+  const Joint2DResult r = joint_forces_2d(c2.x, w, D0, m, j, f);
+  EXPECT_EQ(joint_break_release(r, 0, 0.0, w, m, j), 0.0);
+  // With a shear strength the shear softens with the damage and is zero at D = 1: no release.
+  const CohesiveProperties ms = glass(SofteningCurve{}, kFs);
+  const JointScales js        = joint_scales(ms, kH);
+  const JointConfig c3        = opened(kH, 1.1 * js.delta_c, 0.3 * js.slip_p);
+  Vec2 g[4] = {Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
+  const Joint2DResult rs = joint_forces_2d(c3.x, w, D0, ms, js, g);
+  EXPECT_EQ(rs.damage[0], 1.0);
+  EXPECT_EQ(joint_break_release(rs, 0, 0.0, w, ms, js), 0.0);
+}
+
+TEST(Joint2D, ForcesAreTheGradientOfTheJointEnergy)
+{
+  // At fixed committed damage and below the envelope the joint is elastic, so its nodal forces
+  // must be minus the gradient of its recoverable energy, including the part that comes from the
+  // joint direction turning with the nodes. A compliant joint (p = 20 ft, delta_p = h/10) keeps
+  // the gaps of the order of the coordinates, so central differences with step 1e-6 h are
+  // accurate to ~1e-9 of the largest force (truncation ~ (step/gap)^2, round-off ~ eps gap/step).
+  struct State {
+    double fs, committed[2], open[2], slip[2]; // fractions of the envelope opening / slip at the committed damage
+  };
+  const State states[] = {
+      {0.0, {0.0, 0.0}, {0.6, 0.3}, {0.5, -0.4}},  // intact, pre-peak tension, elastic shear
+      {0.0, {0.3, 0.5}, {0.9, 0.4}, {0.7, 0.2}},   // softened, unloaded below the envelope
+      {0.0, {1.0, 0.2}, {-0.4, 0.9}, {0.6, -0.3}}, // one point broken, in compression
+      {kFs, {0.3, 0.3}, {0.8, -0.5}, {0.9, -0.6}}, // shear softening (fs > 0), below both envelopes
+  };
+  for (const State &st : states) {
+    CohesiveProperties m = glass(SofteningCurve{}, st.fs);
+    m.penalty            = 20 * kFt;
+    const JointScales j  = joint_scales(m, kH);
+    const double L = kH, w = 0.5 * L;
+    JointConfig c;
+    c.x[0] = Vec2(0, 0);
+    c.x[1] = Vec2(L, 0);
+    for (int i = 0; i < 2; ++i) {
+      const double D  = st.committed[i] < 1.0 ? st.committed[i] : 0.0; // a broken point: scale delta_p
+      const double de = envelope_opening(D, j);
+      const double se = st.fs > 0 ? j.slip_p + D * (j.slip_c - j.slip_p) : j.delta_p;
+      c.x[2 + i]      = c.x[i] + Vec2(st.slip[i] * se, -st.open[i] * de);
+    }
+    for (auto &x : c.x) x = rotate(x, 0.37) + Vec2(0.2 * L, -0.1 * L);
+    Vec2 f[4] = {Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
+    const Joint2DResult r = joint_forces_2d(c.x, w, st.committed, m, j, f);
+    for (int i = 0; i < 2; ++i) ASSERT_EQ(r.damage[i], st.committed[i]); // no damage growth: an elastic state
+    double fmax = 0;
+    for (auto &v : f) fmax = std::max(fmax, v.norm());
+    const double step = 1e-6 * kH;
+    for (int k = 0; k < 4; ++k)
+      for (int d = 0; d < 2; ++d) {
+        JointConfig cp = c, cm = c;
+        cp.x[k][d] += step;
+        cm.x[k][d] -= step;
+        Vec2 g[4];
+        const double ep = joint_forces_2d(cp.x, w, st.committed, m, j, g).energy;
+        const double em = joint_forces_2d(cm.x, w, st.committed, m, j, g).energy;
+        EXPECT_NEAR(f[k][d], -(ep - em) / (2 * step), 1e-8 * fmax) << "fs=" << st.fs << " node " << k << " dir " << d;
+      }
   }
 }
