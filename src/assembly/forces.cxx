@@ -84,7 +84,7 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
       for (int i = 0; i < 8; ++i) out[i] = 0;
       continue;
     }
-    kernels::Vec2 x[4], fj[4] = {kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero()};
+    kernels::Vec2 x[4], fj[4];
     gather_joint(J, u, j, x);
     const kernels::Joint2DResult r = kernels::joint_forces_2d<kEnergy>(x, J.area[j], D, regions[J.region[j]].cohesive, J.scales[j], fj);
     if constexpr (kEnergy) if (J.owned[j]) acc->joint_elastic += r.energy;
@@ -138,15 +138,24 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
   PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
   const PetscInt nj = J.size();
   if (local_positions_current) { // the last force evaluation computed the trial damage here
-    J.n_broken = J.n_broken_points = 0;
     for (PetscInt j = 0; j < nj; ++j) {
-      PetscReal *D = &J.damage[2 * j];
-      for (int i = 0; i < 2; ++i) {
-        if (D[i] < 1.0 && J.trial[2 * j + i] >= 1.0) J.released[j] += J.trial_release[2 * j + i];
-        D[i] = std::max(D[i], J.trial[2 * j + i]);
+      PetscReal       *D = &J.damage[2 * j];
+      const PetscReal *T = &J.trial[2 * j];
+      if (T[0] < 1.0 && T[1] < 1.0) { // nearly every joint: no point breaks now
+        D[0] = std::max(D[0], T[0]);
+        D[1] = std::max(D[1], T[1]);
+        continue;
       }
-      J.n_broken += D[0] >= 1.0 && D[1] >= 1.0;
-      J.n_broken_points += (D[0] >= 1.0) + (D[1] >= 1.0);
+      // Damage only grows, so the counts are kept by counting the transitions.
+      const bool was_broken = D[0] >= 1.0 && D[1] >= 1.0;
+      for (int i = 0; i < 2; ++i) {
+        if (D[i] < 1.0 && T[i] >= 1.0) {
+          J.released[j] += J.trial_release[2 * j + i];
+          J.n_broken_points++;
+        }
+        D[i] = std::max(D[i], T[i]);
+      }
+      J.n_broken += !was_broken && D[0] >= 1.0 && D[1] >= 1.0;
     }
     PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
     PetscFunctionReturn(0);
@@ -158,7 +167,7 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
     if (!m.fracture()) continue;
     PetscReal *D = &J.damage[2 * j];
     if (D[0] >= 1.0 && D[1] >= 1.0) continue;
-    kernels::Vec2 x[4], f[4] = {kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero(), kernels::Vec2::Zero()};
+    kernels::Vec2 x[4], f[4];
     gather_joint(J, u, j, x);
     const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(x, J.area[j], D, m, J.scales[j], f);
     for (int i = 0; i < 2; ++i) {
@@ -174,6 +183,14 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
   PetscCall(VecRestoreArrayRead(Ul, &u));
   PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
   PetscFunctionReturn(0);
+}
+
+PetscReal JointDissipatedEnergy(FDem fd, PetscInt j)
+{
+  const Joints                      &J = fd->joints;
+  const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
+  return J.area[j] * (kernels::joint_dissipated_energy(J.damage[2 * j], m, J.scales[j]) + kernels::joint_dissipated_energy(J.damage[2 * j + 1], m, J.scales[j])) +
+         J.released[j];
 }
 
 // Energies of a state: sums over owned elements, owned joints and owned nodes.
@@ -197,11 +214,9 @@ PetscErrorCode FDemComputeEnergiesImpl(FDem fd, Vec U, FDemEnergies *E)
   for (PetscInt j = 0; j < J.size(); ++j) {
     if (!J.owned[j]) continue; // counted by the face's owner
     const PetscReal *D = &J.damage[2 * j];
-    const kernels::CohesiveProperties &cm = fd->regions[J.region[j]].cohesive;
     if (D[0] > 0 || D[1] > 0) {
       acc.damaged++;
-      for (int i = 0; i < 2; ++i) acc.fracture += J.area[j] * kernels::joint_dissipated_energy(D[i], cm, J.scales[j]);
-      acc.fracture += J.released[j];
+      acc.fracture += JointDissipatedEnergy(fd, j);
     }
     if (D[0] >= 1.0 && D[1] >= 1.0) acc.broken++;
   }

@@ -172,6 +172,9 @@ PetscErrorCode ComputeMass(FDem);
 PetscErrorCode ComputeCriticalTimeStep(FDem, PetscInt max_iterations);
 PetscErrorCode AssembleForcesLocal(FDem, Vec Uloc, Vec Floc, PetscReal *damping_power);
 PetscErrorCode CommitDamage(FDem, Vec U, bool local_positions_current);
+// Energy joint j has dissipated (J, for the model's thickness): both points' G(D)
+// (decision 4) plus the shear energy let go at their breaks (decision 16).
+PetscReal JointDissipatedEnergy(FDem, PetscInt j);
 PetscErrorCode LocateProbes(FDem);
 PetscErrorCode ProbeValues(FDem, const Probe &, const PetscScalar *ulocal, PetscReal disp[], PetscReal vel[]);
 PetscErrorCode MakeOutputDir(FDem);

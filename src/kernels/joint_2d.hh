@@ -30,7 +30,7 @@ inline double joint_frame_2d(const Vec2 x[4], Vec2 &t, Vec2 &n)
 
 // x: current coordinates of A0, A1, B0, B1. A is the side for which A0->A1 runs
 // counter-clockwise around its cell, so its outward normal is t rotated by -90 degrees.
-// Forces are added to f (same node order).
+// The forces on the four nodes are written to f (same node order).
 template <bool kEnergy = true>
 inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const double committed[2], const CohesiveProperties &m,
                                      const JointScales &j, Vec2 f[4])
@@ -39,6 +39,7 @@ inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const 
   Vec2         t, n;
   const double inv_len = joint_frame_2d(x, t, n);
   double       rotation_moment = 0; // sum_i w (tau_i delta_i - sigma_i s_i)
+  Vec2         fp[2];               // traction force of each end point on side A
   for (int i = 0; i < 2; ++i) {
     const Vec2 gap = x[2 + i] - x[i];
     r.opening[i]   = gap.dot(n);
@@ -46,9 +47,7 @@ inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const 
     const JointTraction tr = joint_traction<kEnergy>(r.opening[i], r.slip[i], committed[i], m, j);
     r.damage[i] = tr.damage;
     if constexpr (kEnergy) r.energy += area_weight * tr.energy;
-    const Vec2 fi = area_weight * (tr.normal * n + tr.shear * t); // pulls B back to A
-    f[i] += fi;
-    f[2 + i] -= fi;
+    fp[i] = area_weight * (tr.normal * n + tr.shear * t); // pulls B back to A
     rotation_moment += area_weight * (tr.shear * r.opening[i] - tr.normal * r.slip[i]);
   }
   // The opening and slip are measured along the joint's current direction, so
@@ -57,10 +56,10 @@ inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const 
   // joint energy and a rotating, softening joint creates or destroys energy. It vanishes
   // for the linear penalty (sigma = k delta, tau = k s), i.e. every intact, compressed joint.
   const Vec2 fr = (0.5 * rotation_moment * inv_len) * n;
-  f[0] += fr;
-  f[2] += fr;
-  f[1] -= fr;
-  f[3] -= fr;
+  f[0] = fp[0] + fr;
+  f[1] = fp[1] - fr;
+  f[2] = fr - fp[0];
+  f[3] = -fp[1] - fr;
   return r;
 }
 

@@ -154,11 +154,7 @@ PetscErrorCode WriteFields(FDem fd, PetscInt step, PetscReal t, Vec U)
       b[0] = std::min(1.0, std::max(J.damage[2 * damaged[i]], J.damage[2 * damaged[i] + 1]));
     }));
     // Energy each joint has dissipated (J, for the model's thickness), METHOD Sec. 4.
-    PetscCall(write_vec(fd, "dissipated", nd, 1, [&](PetscInt i, PetscScalar *b) {
-      const PetscInt                      j = damaged[i];
-      const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
-      b[0] = J.area[j] * (kernels::joint_dissipated_energy(J.damage[2 * j], m, J.scales[j]) + kernels::joint_dissipated_energy(J.damage[2 * j + 1], m, J.scales[j]));
-    }));
+    PetscCall(write_vec(fd, "dissipated", nd, 1, [&](PetscInt i, PetscScalar *b) { b[0] = JointDissipatedEnergy(fd, damaged[i]); }));
     PetscCall(PetscViewerHDF5PopGroup(fd->h5));
   }
   PetscCall(PetscViewerHDF5PopGroup(fd->h5));
