@@ -1,5 +1,5 @@
-// Contact phase of the force evaluation (METHOD.md Sec. 5): the elements with a
-// free face (mesh boundary, another region, a broken joint) are gathered,
+// Contact phase of the force evaluation (METHOD.md Sec. 5): the elements on a
+// free surface (a vertex on the mesh boundary, another region, a broken joint) are gathered,
 // searched for candidate pairs with the cell grid (only when some node may
 // have moved by half the buffer, or the active set changed), and every
 // candidate pair touching an owned element gets Munjiza's potential force.
@@ -30,17 +30,62 @@ int intact_mask(FDem fd, PetscInt e)
   return m;
 }
 
-// An element can touch a third body once one of its edges is open: on the mesh
-// boundary, against another region, or behind a joint with at least one broken
-// point (its faces may then gape arbitrarily wide, and a fragment can enter the
-// gap; the two cells of that joint still stay out of contact with each other
-// until the joint is fully broken, decision 12).
-bool has_free_edge(FDem fd, PetscInt e)
+// An edge is open on the mesh boundary, against another region, or on a joint
+// with at least one broken point (its faces may then gape arbitrarily wide,
+// and a fragment can enter the gap; the two cells of that joint still stay
+// out of contact with each other until the joint is fully broken, decision 12).
+bool edge_open(FDem fd, PetscInt e, int k)
 {
-  const Joints &J = fd->joints;
-  for (int k = 0; k < nen; ++k) {
-    const PetscInt ej = fd->elem_edge_joint[nen * e + k], j = ej >> 1;
-    if (fd->elem_edge_free[nen * e + k] || (ej >= 0 && (J.damage[2 * j] >= 1.0 || J.damage[2 * j + 1] >= 1.0))) return true;
+  const Joints  &J  = fd->joints;
+  const PetscInt ej = fd->elem_edge_joint[nen * e + k], j = ej >> 1;
+  return fd->elem_edge_free[nen * e + k] || (ej >= 0 && (J.damage[2 * j] >= 1.0 || J.damage[2 * j + 1] >= 1.0));
+}
+
+using Point = std::array<PetscReal, kDim>;
+
+// Reference positions of the end points of every open edge of every rank,
+// sorted: the mesh vertices on a free surface.
+PetscErrorCode open_vertices(FDem fd, std::vector<Point> *vertices)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  std::vector<PetscReal> mine;
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
+    for (int k = 0; k < nen; ++k)
+      if (edge_open(fd, e, k))
+        for (int c : {k, (k + 1) % nen}) mine.insert(mine.end(), &fd->elem_Xref[kDim * (nen * e + c)], &fd->elem_Xref[kDim * (nen * e + c)] + kDim);
+  std::vector<PetscReal> all;
+  if (size == 1) all.swap(mine);
+  else {
+    std::vector<int> counts(size), displs(size);
+    int              n = (int)mine.size();
+    PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
+    for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+    all.resize(displs[size - 1] + counts[size - 1]);
+    PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPIU_REAL, all.data(), counts.data(), displs.data(), MPIU_REAL, comm));
+  }
+  vertices->resize(all.size() / kDim);
+  for (size_t i = 0; i < vertices->size(); ++i) std::copy(&all[kDim * i], &all[kDim * i] + kDim, (*vertices)[i].begin());
+  std::sort(vertices->begin(), vertices->end());
+  vertices->erase(std::unique(vertices->begin(), vertices->end()), vertices->end());
+  PetscFunctionReturn(0);
+}
+
+// An element can touch a third body once one of its vertices lies on an open
+// edge (its own or a neighbour's): a crack surface is made of edges and of
+// the vertices between them, and a cell that meets the crack only at a
+// vertex still forms part of that surface (when a kinked crack slides, such
+// a corner cell digs into the other face; measured in C2 at 0.2 ns, where a
+// corner cell overlapped a cell of the other face unseen until one of its
+// own joints broke, and the pair appeared with 0.16 J).
+bool touches_open_vertex(FDem fd, PetscInt e, const std::vector<Point> &vertices)
+{
+  for (int c = 0; c < nen; ++c) {
+    Point X;
+    std::copy(&fd->elem_Xref[kDim * (nen * e + c)], &fd->elem_Xref[kDim * (nen * e + c)] + kDim, X.begin());
+    if (std::binary_search(vertices.begin(), vertices.end(), X)) return true;
   }
   return false;
 }
@@ -52,17 +97,25 @@ bool has_free_edge(FDem fd, PetscInt e)
 //   the joints already resist; counting it again as contact stiffens the
 //   model far beyond the critical step (measured: unstable at 0.3 of it).
 //   Faces behind a broken joint share two vertices and do touch.
-bool excluded(const PetscReal *ra, const PetscReal *rb)
+// Reference vertices elements a and b share; the first two slots of a in sa.
+int shared_vertices(const PetscReal *ra, const PetscReal *rb, int sa[2])
 {
   const PetscReal *Xa = ra + 14, *Xb = rb + 14;
   auto same = [](const PetscReal *p, const PetscReal *q) { return p[0] == q[0] && p[1] == q[1]; };
-  int shared = 0, sa[2] = {-1, -1};
+  int shared = 0;
   for (int k = 0; k < nen; ++k)
     for (int l = 0; l < nen; ++l)
       if (same(Xa + 2 * k, Xb + 2 * l)) {
         if (shared < 2) sa[shared] = k;
         shared++;
       }
+  return shared;
+}
+
+bool excluded(const PetscReal *ra, const PetscReal *rb)
+{
+  int sa[2] = {-1, -1};
+  const int shared = shared_vertices(ra, rb, sa);
   if (shared == 1) return true;
   if (shared != 2) return false;
   // The shared edge of a: slots sa[0] < sa[1]; edge k joins slots k and k+1.
@@ -82,9 +135,11 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &broken, 1, MPIU_INT, MPI_SUM, comm));
   const bool new_set = broken != C.active_signature;
   if (new_set) {
+    std::vector<Point> vertices;
+    PetscCall(open_vertices(fd, &vertices));
     C.local_active.clear();
     for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
-      if (has_free_edge(fd, e)) C.local_active.push_back(e);
+      if (touches_open_vertex(fd, e, vertices)) C.local_active.push_back(e);
   }
   std::vector<PetscReal> mine(kRecord * C.local_active.size());
   for (size_t i = 0; i < C.local_active.size(); ++i) {
@@ -258,10 +313,26 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
       (void)n;
       return excluded(ri, rj);
     });
+    // Pairs touching before the search (by element keys, which survive a new active set).
+    std::vector<std::array<PetscReal, 4>> touched;
+    for (size_t p = 0; p < C.pair_keys.size(); ++p)
+      if (C.pair_touched[p]) touched.push_back(C.pair_keys[p]);
+    std::sort(touched.begin(), touched.end());
     try {
       C.grid.build(C.xy.data(), C.tri_nodes.data(), (int)nact, nullptr, C.buffer);
     } catch (const std::exception &ex) {
       SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED, "Contact detection failed (%s): the state has probably blown up; reduce -ts_dt", ex.what());
+    }
+    const auto &pairs = C.grid.pairs();
+    C.pair_keys.resize(pairs.size());
+    C.pair_touched.resize(pairs.size());
+    C.pair_faces.resize(pairs.size());
+    for (size_t p = 0; p < pairs.size(); ++p) {
+      const PetscReal *ri = &C.records[kRecord * pairs[p].first], *rj = &C.records[kRecord * pairs[p].second];
+      int sa[2];
+      C.pair_keys[p]    = {ri[0], ri[1], rj[0], rj[1]};
+      C.pair_touched[p] = std::binary_search(touched.begin(), touched.end(), C.pair_keys[p]);
+      C.pair_faces[p]   = shared_vertices(ri, rj, sa) == 2;
     }
     C.grid_valid = true;
     C.searches++;
@@ -269,14 +340,23 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
   }
   const size_t n  = fd->regions.size();
   PetscInt     touching = 0;
-  for (const auto &pr : C.grid.pairs()) {
-    const int        i = pr.first, j = pr.second;
+  const auto &pairs = C.grid.pairs();
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const int        i = pairs[p].first, j = pairs[p].second;
     const PetscReal *ri = &C.records[kRecord * i], *rj = &C.records[kRecord * j];
     const Eigen::Map<const contact::Tri> xi(ri + 2), xj(rj + 2), vi(ri + 8), vj(rj + 8);
     const PetscInt a = (PetscInt)ri[20], b = (PetscInt)rj[20];
     const PetscReal Ep = C.pair_penalty[a * n + b], mu = C.pair_friction[a * n + b];
     contact::ContactResult r = C.conservative ? contact::triangle_contact_conservative(xi, xj, Ep) : contact::triangle_contact(xi, xj, Ep, energy);
+    const bool first_touch = r.touching && !C.pair_touched[p];
+    C.pair_touched[p]      = r.touching;
     if (!r.touching) continue;
+    if (first_touch && !C.pair_faces[p] && C.owner_local[i] >= 0) {
+      const PetscReal E = fd->thickness * (C.conservative || energy ? r.energy : contact::triangle_contact(xi, xj, Ep, true).energy);
+      C.first_touches++;
+      C.first_touch_energy += E;
+      C.first_touch_largest = std::max(C.first_touch_largest, E);
+    }
     if (mu > 0) contact::add_friction(r, xi, xj, vi, vj, mu, C.slip_velocity_scale);
     const PetscReal t = fd->thickness;
     if (C.owner_local[i] >= 0) {

@@ -4,9 +4,11 @@
 #include "contact/contact_grid.hh"
 #include "core/fdem_impl.hh"
 
+#include <array>
+
 namespace fdem {
 
-// State of the contact phase. Active elements (owned ones with a free face)
+// State of the contact phase. Active elements (owned ones on a free surface)
 // of every rank are gathered on every rank each evaluation, in one global
 // order (by element key), so that any two elements can meet whatever ranks
 // they live on (fragments travel freely) and every rank computes the pairs
@@ -18,7 +20,7 @@ struct ContactState {
   std::vector<PetscReal> pair_penalty, pair_friction; // n_regions^2
   contact::ContactGrid grid;
   // Local active elements and the global gathered set (record = kRecord doubles).
-  std::vector<PetscInt>  local_active;   // owned element indices with a free face
+  std::vector<PetscInt>  local_active;   // owned element indices with a vertex on an open edge
   std::vector<PetscReal> records;        // gathered, in global key order
   std::vector<PetscInt>  order;          // gathered position -> sorted position
   std::vector<PetscInt>  owner_local;    // sorted position -> local element (or -1)
@@ -31,6 +33,15 @@ struct ContactState {
   PetscReal energy = 0, friction_power = 0, omega2 = 0;
   std::vector<PetscReal> pair_force;     // force on region b from region a: [(a*n+b)*2 + d]
   PetscInt  searches = 0, pairs_touching = 0;
+  // Pairs met already overlapping (a missed approach, or too large a step):
+  // per candidate pair its element keys, whether it touched at the last
+  // evaluation and whether it is the two faces of a broken joint (their
+  // contact takes over from the joint's compression); the contact energy of
+  // the other pairs at their first touch (this rank's share).
+  std::vector<std::array<PetscReal, 4>> pair_keys;
+  std::vector<char> pair_touched, pair_faces;
+  PetscInt  first_touches = 0;
+  PetscReal first_touch_energy = 0, first_touch_largest = 0;
 };
 
 PetscErrorCode ContactSetFromOptions(FDem, PetscOptionItems *);

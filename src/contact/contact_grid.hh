@@ -6,8 +6,8 @@
 // no pair outside the list can have come into contact (each unbuffered box
 // stays inside its buffered build-time box).
 //
-// Only triangles flagged active (having a free face: mesh boundary or behind
-// a broken joint, METHOD Sec. 5) take part. The active set and the exclusion
+// Only triangles flagged active (on a free surface, as the caller decides,
+// METHOD Sec. 5) take part. The active set and the exclusion
 // list are applied at build time: when a joint breaks, update them and
 // build() again.
 #pragma once

@@ -2,6 +2,7 @@
 report checks. Each test script prints one line per check and exits non-zero
 if any check fails."""
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -12,12 +13,20 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 IMPACT = os.environ.get("FDEM_IMPACT", os.path.join(ROOT, "build", "impact"))
 MPIEXEC = os.environ.get("FDEM_MPIEXEC", "mpiexec")
 _failures = []
+_temporary = []  # output directories made here: removed by finish() when every check passed
+
+
+def temporary_dir():
+    """A scratch directory, removed by finish() when every check passed."""
+    d = tempfile.mkdtemp(prefix="fdem-")
+    _temporary.append(d)
+    return d
 
 
 def run(args, out=None, ranks=1, expect_ok=True, timeout=900):
     """Run impact from the repository root; returns (CompletedProcess, output dir)."""
     if out is None:
-        out = tempfile.mkdtemp(prefix="fdem-")
+        out = temporary_dir()
     cmd = [IMPACT] + list(args) + ["-fdem_output_dir", out]
     if ranks > 1:
         cmd = [MPIEXEC, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks)] + cmd
@@ -41,8 +50,11 @@ def check(ok, what):
 
 def finish():
     if _failures:
-        print("%d check(s) failed" % len(_failures))
+        print("%d check(s) failed; output kept in %s" % (len(_failures), " ".join(_temporary)))
         sys.exit(1)
+    if not os.environ.get("FDEM_KEEP_OUTPUT"):
+        for d in _temporary:
+            shutil.rmtree(d, ignore_errors=True)
     print("all checks passed")
 
 

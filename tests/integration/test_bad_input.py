@@ -3,7 +3,6 @@
 exit, never a crash (signal) or a hang (time-out)."""
 import os
 import subprocess
-import tempfile
 import fdemtest as T
 
 GLASS = ["-fdem_bar_density", "2500", "-fdem_bar_youngs_modulus", "70e9", "-fdem_bar_poisson_ratio", "0.2"]
@@ -22,7 +21,7 @@ def replaced(opts, name, value):
     return o
 
 
-bad_geo = os.path.join(tempfile.mkdtemp(), "broken.geo")
+bad_geo = os.path.join(T.temporary_dir(), "broken.geo")
 with open(bad_geo, "w") as f:
     f.write("Point(1) = {0,0,0};\nLine(1) = {1,2};\n")
 cases = [

@@ -10,10 +10,17 @@ below 1e-4 of the impact energy.
 
 C2 (5.85 m/s, 80 us): cracks start at the contact zone (the first damaged
 joints lie within 2 mm of the contact point, below it); inclined cracks run
-down and outward on both sides (the cone): the broken joints at 3-25 mm from
-the axis and 2-12 mm deep, at least 10 on each side, lie on lines going down
-with the distance from the axis, 10-60 degrees below the surface. At 0.5 m/s
-on the same mesh no more than 5 joints break (C1 above: checked as 0)."""
+down and outward from it on both sides (the cone). The test recognises the
+cone by following the cracks: the broken joints linked to the contact zone
+(a chain of broken joints whose end points meet within 0.2 mm, a fifth of
+the element size, starting within 3 mm of the contact point) reach at least
+12 mm from the axis on each side, and the outermost one lies 10-60 degrees
+below the surface as seen from the contact point. (A central flexural crack
+alone stays near the axis: at 40 us this measure finds the network within
+1.5 mm of it, 70-90 degrees down. A least-squares line through all broken
+joints near the cone, used before, was pulled flat by the horizontal
+branches.) At 0.5 m/s on the same mesh no more than 5 joints break (C1
+above: checked as 0)."""
 import h5py
 import numpy as np
 import fdemtest as T
@@ -52,12 +59,37 @@ with h5py.File(out + "/fields.h5", "r") as f:
     T.check(np.all(np.hypot(mid[:, 0], mid[:, 1]) < 2e-3) and np.all(mid[:, 1] <= 0),
             "C2: first damage at t = %.1f us, at %s mm (contact zone)" % (1e6 * float(np.ravel(first.attrs["time"])[0]), np.round(1e3 * mid, 2).tolist()))
     last = f["steps"][steps[-1]]
-    mid = last["joints/coordinates"][:].reshape(-1, 2, 2).mean(axis=1)
+    seg = last["joints/coordinates"][:].reshape(-1, 2, 2)
     dmg = last["joints/damage"][:].ravel()
-broken = mid[dmg >= 1]
+broken = seg[dmg >= 1]
+mid = broken.mean(axis=1)
+# Link broken joints whose end points meet (union-find, sweep over x).
+parent = list(range(len(broken)))
+
+
+def root(i):
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+ends = broken.reshape(-1, 2)
+order = np.argsort(ends[:, 0])
+for a in range(len(order)):
+    for c in range(a + 1, len(order)):
+        i, k = order[a], order[c]
+        if ends[k, 0] - ends[i, 0] > 2e-4:
+            break
+        if np.hypot(*(ends[k] - ends[i])) < 2e-4:
+            parent[root(i // 2)] = root(k // 2)
+roots = np.array([root(i) for i in range(len(broken))])
+network = np.isin(roots, roots[np.hypot(mid[:, 0], mid[:, 1]) < 3e-3])
 for side, name in [(-1, "left"), (1, "right")]:
-    sel = (np.sign(broken[:, 0]) == side) & (abs(broken[:, 0]) > 0.003) & (abs(broken[:, 0]) < 0.025) & (broken[:, 1] < -0.002) & (broken[:, 1] > -0.012)
-    slope = np.polyfit(abs(broken[sel, 0]), broken[sel, 1], 1)[0] if sel.sum() > 2 else 0.0
-    angle = np.degrees(np.arctan(-slope))
-    T.check(sel.sum() >= 10 and 10 <= angle <= 60, "C2 cone, %s side: %d broken joints on a line %.1f degrees below the surface, going outward" % (name, sel.sum(), angle))
+    sel = network & (np.sign(mid[:, 0]) == side)
+    far = mid[sel][np.argmax(abs(mid[sel, 0]))] if sel.any() else np.zeros(2)
+    angle = np.degrees(np.arctan2(-far[1], abs(far[0])))
+    T.check(abs(far[0]) >= 0.012 and 10 <= angle <= 60,
+            "C2 cone, %s side: the cracks from the contact zone (%d broken joints) reach %.1f mm from the axis, %.1f degrees below the surface"
+            % (name, sel.sum(), 1e3 * abs(far[0]), angle))
 T.finish()

@@ -1,8 +1,8 @@
 // Which elements take part in contact (docs/DECISIONS.md 11): a cell joins
-// once one of its edges is open, and a joint with one broken point already
-// opens its edge (its faces can gape wide enough for a fragment to enter),
-// while the joint's own two cells stay out of contact with each other until
-// the whole joint is broken. White-box: reads the contact state after a force
+// once one of its vertices lies on an open edge, and a joint with one broken
+// point already opens its edge (its faces can gape wide enough for a fragment
+// to enter), while the joint's own two cells stay out of contact with each
+// other until the whole joint is broken. White-box: reads the contact state after a force
 // evaluation of the glass disc of two-discs.geo.
 #include "contact/contact_assembly.hh"
 #include "core/fdem_impl.hh"
@@ -17,6 +17,14 @@ namespace {
 void set(const char *name, const std::string &value) { ASSERT_EQ(PetscOptionsSetValue(nullptr, name, value.c_str()), 0); }
 
 bool active(const fdem::ContactState &C, PetscInt e) { return std::find(C.local_active.begin(), C.local_active.end(), e) != C.local_active.end(); }
+
+// Cells holding the reference point X among their corners.
+bool has_vertex(FDem fd, PetscInt e, const PetscReal *X)
+{
+  for (int c = 0; c < 3; ++c)
+    if (fd->elem_Xref[2 * (3 * e + c)] == X[0] && fd->elem_Xref[2 * (3 * e + c) + 1] == X[1]) return true;
+  return false;
+}
 
 bool pair_listed(const fdem::ContactState &C, PetscInt a, PetscInt b)
 {
@@ -61,19 +69,24 @@ TEST(ContactActivity, HalfBrokenJointOpensItsCellsToContactButNotToEachOther)
     const PetscInt ej = fd->elem_edge_joint[3 * e + k], j = ej >> 1;
     return J.cells[2 * j] == e ? J.cells[2 * j + 1] : J.cells[2 * j];
   };
+  // A glass cell none of whose vertices is on the surface: it and every cell around it out of contact.
+  auto shares_vertex = [&](PetscInt a, PetscInt b) {
+    for (int c = 0; c < 3; ++c)
+      if (has_vertex(fd, b, &fd->elem_Xref[2 * (3 * a + c)])) return true;
+    return false;
+  };
   PetscInt e = -1;
   for (PetscInt c = 0; c < fd->n_owned_cells && e < 0; ++c) {
-    bool interior = true;
-    for (int k = 0; k < 3; ++k) interior = interior && fd->elem_edge_joint[3 * c + k] >= 0 && !fd->elem_edge_free[3 * c + k];
-    if (!interior || active(C, c)) continue;
+    if (fd->elem_region[c] != 0 || active(C, c)) continue;
     bool quiet = true;
-    for (int k = 0; k < 3; ++k) quiet = quiet && !active(C, neighbour(c, k));
+    for (PetscInt o = 0; o < fd->n_owned_cells && quiet; ++o) quiet = !(shares_vertex(c, o) && active(C, o));
     if (quiet) e = c;
   }
   ASSERT_GE(e, 0) << "no interior cell in the glass disc";
   const PetscInt f = neighbour(e, 0), j = fd->elem_edge_joint[3 * e] >> 1;
   EXPECT_FALSE(active(C, e));
   EXPECT_FALSE(active(C, f));
+  const PetscReal *XA = &fd->elem_Xref[2 * (3 * e)], *XB = &fd->elem_Xref[2 * (3 * e + 1)]; // ends of edge 0
   // Break one point of the joint between e and f (the other still holds).
   fd->joints.damage[2 * j] = 1.0;
   ASSERT_EQ(fdem::CommitDamage(fd, U, false), 0);
@@ -83,6 +96,22 @@ TEST(ContactActivity, HalfBrokenJointOpensItsCellsToContactButNotToEachOther)
   EXPECT_TRUE(active(C, e));
   EXPECT_TRUE(active(C, f));
   EXPECT_FALSE(pair_listed(C, e, f)); // still glued to each other
+  // Every cell with a corner at either end of the opened edge is on the new
+  // surface (the corner cells of a crack, which a sliding face can dig into);
+  // the cells around e's third vertex only are not.
+  PetscInt corner_cells = 0, untouched = 0;
+  for (PetscInt o = 0; o < fd->n_owned_cells; ++o) {
+    if (o == e || o == f || !shares_vertex(e, o)) continue;
+    if (has_vertex(fd, o, XA) || has_vertex(fd, o, XB)) {
+      corner_cells++;
+      EXPECT_TRUE(active(C, o)) << "cell " << o << " meets the opened edge at a vertex";
+    } else {
+      untouched++;
+      EXPECT_FALSE(active(C, o)) << "cell " << o << " does not meet the opened edge";
+    }
+  }
+  EXPECT_GE(corner_cells, 4);
+  EXPECT_GE(untouched, 1);
   // Both points broken: the joint is gone and its faces are a contact pair.
   fd->joints.damage[2 * j + 1] = 1.0;
   ASSERT_EQ(fdem::CommitDamage(fd, U, false), 0);
