@@ -41,31 +41,43 @@ bool edge_open(FDem fd, PetscInt e, int k)
   return fd->elem_edge_free[nen * e + k] || (ej >= 0 && (J.damage[2 * j] >= 1.0 || J.damage[2 * j + 1] >= 1.0));
 }
 
+// Concatenation of every rank's values in rank order, on every rank; first:
+// where this rank's values start (optional).
+PetscErrorCode allgather_reals(MPI_Comm comm, std::vector<PetscReal> &mine, std::vector<PetscReal> *all, PetscInt *first)
+{
+  PetscMPIInt size, rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (first) *first = 0;
+  if (size == 1) {
+    all->swap(mine);
+    PetscFunctionReturn(0);
+  }
+  std::vector<int> counts(size), displs(size);
+  int              n = (int)mine.size();
+  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
+  for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+  all->resize(displs[size - 1] + counts[size - 1]);
+  PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPIU_REAL, all->data(), counts.data(), displs.data(), MPIU_REAL, comm));
+  if (first) *first = displs[rank];
+  PetscFunctionReturn(0);
+}
+
 using Point = std::array<PetscReal, kDim>;
 
 // Reference positions of the end points of every open edge of every rank,
 // sorted: the mesh vertices on a free surface.
 PetscErrorCode open_vertices(FDem fd, std::vector<Point> *vertices)
 {
-  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
-  PetscMPIInt size;
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_size(comm, &size));
   std::vector<PetscReal> mine;
   for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
     for (int k = 0; k < nen; ++k)
       if (edge_open(fd, e, k))
         for (int c : {k, (k + 1) % nen}) mine.insert(mine.end(), &fd->elem_Xref[kDim * (nen * e + c)], &fd->elem_Xref[kDim * (nen * e + c)] + kDim);
   std::vector<PetscReal> all;
-  if (size == 1) all.swap(mine);
-  else {
-    std::vector<int> counts(size), displs(size);
-    int              n = (int)mine.size();
-    PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
-    for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
-    all.resize(displs[size - 1] + counts[size - 1]);
-    PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPIU_REAL, all.data(), counts.data(), displs.data(), MPIU_REAL, comm));
-  }
+  PetscCall(allgather_reals(PetscObjectComm((PetscObject)fd), mine, &all, nullptr));
   vertices->resize(all.size() / kDim);
   for (size_t i = 0; i < vertices->size(); ++i) std::copy(&all[kDim * i], &all[kDim * i] + kDim, (*vertices)[i].begin());
   std::sort(vertices->begin(), vertices->end());
@@ -127,9 +139,7 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
 {
   ContactState &C    = *fd->contact;
   MPI_Comm      comm = PetscObjectComm((PetscObject)fd);
-  PetscMPIInt   size;
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_size(comm, &size));
   // The active set changes only when joint points break.
   PetscInt broken = fd->joints.n_broken_points; // points only break in the post-step commit
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &broken, 1, MPIU_INT, MPI_SUM, comm));
@@ -158,15 +168,8 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
     r[21] = intact_mask(fd, e);
   }
   std::vector<PetscReal> all;
-  std::vector<int>       counts(size), displs(size);
-  if (size == 1) all.swap(mine);
-  else {
-    int n = (int)mine.size();
-    PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
-    for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
-    all.resize(displs[size - 1] + counts[size - 1]);
-    PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPIU_REAL, all.data(), counts.data(), displs.data(), MPIU_REAL, comm));
-  }
+  PetscInt               first_real;
+  PetscCall(allgather_reals(comm, mine, &all, &first_real));
   const PetscInt nact = (PetscInt)(all.size() / kRecord);
   if (new_set) {
     // Global order by key, identical on every rank and in serial.
@@ -178,9 +181,7 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
     C.order.assign(nact, 0);
     for (PetscInt s = 0; s < nact; ++s) C.order[perm[s]] = s;
     C.owner_local.assign(nact, -1);
-    PetscMPIInt rank;
-    PetscCallMPI(MPI_Comm_rank(comm, &rank));
-    const PetscInt first = size == 1 ? 0 : displs[rank] / kRecord;
+    const PetscInt first = first_real / kRecord;
     for (size_t i = 0; i < C.local_active.size(); ++i) C.owner_local[C.order[first + i]] = C.local_active[i];
     C.tri_nodes.resize(nen * nact);
     std::iota(C.tri_nodes.begin(), C.tri_nodes.end(), 0);
