@@ -327,13 +327,10 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
     const auto &pairs = C.grid.pairs();
     C.pair_keys.resize(pairs.size());
     C.pair_touched.resize(pairs.size());
-    C.pair_faces.resize(pairs.size());
     for (size_t p = 0; p < pairs.size(); ++p) {
       const PetscReal *ri = &C.records[kRecord * pairs[p].first], *rj = &C.records[kRecord * pairs[p].second];
-      int sa[2];
       C.pair_keys[p]    = {ri[0], ri[1], rj[0], rj[1]};
       C.pair_touched[p] = std::binary_search(touched.begin(), touched.end(), C.pair_keys[p]);
-      C.pair_faces[p]   = shared_vertices(ri, rj, sa) == 2;
     }
     C.grid_valid = true;
     C.searches++;
@@ -352,7 +349,8 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
     const bool first_touch = r.touching && !C.pair_touched[p];
     C.pair_touched[p]      = r.touching;
     if (!r.touching) continue;
-    if (first_touch && !C.pair_faces[p] && C.owner_local[i] >= 0) {
+    int sa[2];
+    if (first_touch && C.owner_local[i] >= 0 && shared_vertices(ri, rj, sa) != 2) { // rare: not the faces of a broken joint
       const PetscReal E = fd->thickness * (C.conservative || energy ? r.energy : contact::triangle_contact(xi, xj, Ep, true).energy);
       C.first_touches++;
       C.first_touch_energy += E;

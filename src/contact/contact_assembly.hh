@@ -35,11 +35,11 @@ struct ContactState {
   PetscInt  searches = 0, pairs_touching = 0;
   // Pairs met already overlapping (a missed approach, or too large a step):
   // per candidate pair its element keys, whether it touched at the last
-  // evaluation and whether it is the two faces of a broken joint (their
-  // contact takes over from the joint's compression); the contact energy of
-  // the other pairs at their first touch (this rank's share).
+  // evaluation; the contact energy at their first touch of the pairs other
+  // than the two faces of a broken joint (whose contact takes over from the
+  // joint's compression), this rank's share.
   std::vector<std::array<PetscReal, 4>> pair_keys;
-  std::vector<char> pair_touched, pair_faces;
+  std::vector<char> pair_touched;
   PetscInt  first_touches = 0;
   PetscReal first_touch_energy = 0, first_touch_largest = 0;
 };
