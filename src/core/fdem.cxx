@@ -168,8 +168,9 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(PetscOptionsReal("-fdem_softening_c", "Default softening curve c of z(D) (-)", "FDemSetUp", fd->softening.c, &fd->softening.c, nullptr));
   PetscCall(PetscOptionsBool("-fdem_allow_unstable_dt", "Run even if -ts_dt exceeds the estimated critical time step (warns instead)", "FDemSetUpTS", fd->allow_unstable_dt, &fd->allow_unstable_dt, nullptr));
   PetscCall(PetscOptionsInt("-fdem_critical_dt_iterations", "Most power iterations for the critical time step", "FDemSetUp", fd->critical_dt_max_iterations, &fd->critical_dt_max_iterations, nullptr));
-  PetscCall(PetscOptionsReal("-fdem_dt_fraction", "Default time step as a fraction of the estimated critical step, when -ts_dt is not given (-)", "FDemSetUpTS", fd->dt_fraction, &fd->dt_fraction, nullptr));
-  PetscCheck(fd->dt_fraction > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_dt_fraction must be positive");
+  PetscCall(PetscOptionsReal("-fdem_dt_fraction", "Time step as a fraction of the estimated critical step, when -ts_dt is not given; 0 (default): 0.45 if joints can break, else 0.9 (-)",
+                             "FDemSetUpTS", fd->dt_fraction, &fd->dt_fraction, &set));
+  PetscCheck(!set || fd->dt_fraction > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_dt_fraction %g must be positive", (double)fd->dt_fraction);
   PetscCall(PetscOptionsString("-fdem_output_dir", "Directory for history.csv, probes.csv, fields.h5/.xdmf", "FDemSetUp", fd->output_dir, fd->output_dir, sizeof fd->output_dir, nullptr));
   PetscCall(PetscOptionsInt("-fdem_history_interval", "Steps between rows of history.csv and probes.csv", "FDemSetUpTS", fd->history_interval, &fd->history_interval, nullptr));
   PetscCall(PetscOptionsInt("-fdem_progress_interval", "Steps between progress lines (0: none)", "FDemSetUpTS", fd->progress_interval, &fd->progress_interval, nullptr));
@@ -463,6 +464,9 @@ PetscErrorCode FDemView(FDem fd, PetscViewer viewer)
   }
   PetscCall(PetscViewerASCIIPrintf(viewer, "critical time step %.6e s (power iteration on M^-1 K, %" PetscInt_FMT " iterations; Courant estimates: elements alone %.4e s, joints alone %.4e s)\n",
                                    (double)fd->critical_dt, fd->critical_dt_iterations, (double)fd->critical_dt_element, (double)fd->critical_dt_joint));
+  const char     *why;
+  const PetscReal fraction = DefaultTimeStepFraction(fd, &why);
+  PetscCall(PetscViewerASCIIPrintf(viewer, "time step without -ts_dt: %.6e s, %g of the critical step (%s)\n", (double)(fraction * fd->critical_dt), (double)fraction, why));
   PetscCall(PetscViewerASCIIPopTab(viewer));
   PetscFunctionReturn(0);
 }

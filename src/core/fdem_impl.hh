@@ -95,7 +95,7 @@ struct _p_FDem {
   PetscReal thickness = 1.0;
   PetscReal gravity[3] = {0, 0, 0};
   PetscBool allow_unstable_dt = PETSC_FALSE;
-  PetscReal dt_fraction = 0.9; // default -ts_dt as a fraction of the critical step
+  PetscReal dt_fraction = 0;   // -fdem_dt_fraction; 0: DefaultTimeStepFraction()
   PetscInt  history_interval = 100, progress_interval = 1000;
   PetscReal output_interval = 0.0; // s; 0: no field output except at the end
   std::vector<PetscReal> output_times;
@@ -170,6 +170,9 @@ PetscErrorCode SetRegionsFromOptions(FDem, PetscOptionItems *, const std::vector
 PetscErrorCode BuildDiscretisation(FDem);
 PetscErrorCode ComputeMass(FDem);
 PetscErrorCode ComputeCriticalTimeStep(FDem, PetscInt max_iterations);
+// The step taken when -ts_dt is not given, as a fraction of the critical one:
+// -fdem_dt_fraction, else 0.45 if a region's joints can break, 0.9 if not (decision 17).
+PetscReal DefaultTimeStepFraction(FDem, const char **why);
 PetscErrorCode AssembleForcesLocal(FDem, Vec Uloc, Vec Floc, PetscReal *damping_power);
 PetscErrorCode CommitDamage(FDem, Vec U, bool local_positions_current);
 // Energy joint j has dissipated (J, for the model's thickness): both points' G(D)

@@ -98,4 +98,19 @@ PetscErrorCode ComputeCriticalTimeStep(FDem fd, PetscInt max_iterations)
   PetscFunctionReturn(0);
 }
 
+PetscReal DefaultTimeStepFraction(FDem fd, const char **why)
+{
+  const char *reason = "-fdem_dt_fraction";
+  PetscReal   fraction = fd->dt_fraction;
+  if (fraction <= 0) {
+    bool can_break = false;
+    for (auto &r : fd->regions) can_break = can_break || (r.discretisation == Discretisation::fdem && r.cohesive.fracture());
+    // Cracking joints ring at the highest mesh frequency and gain energy at 0.9 (decision 17).
+    fraction = can_break ? 0.45 : 0.9;
+    reason   = can_break ? "default with breakable joints" : "default without breakable joints";
+  }
+  if (why) *why = reason;
+  return fraction;
+}
+
 } // namespace fdem

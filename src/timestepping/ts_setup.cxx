@@ -113,7 +113,7 @@ PetscErrorCode FDemSetUpTS(FDem fd, TS ts)
   PetscCall(TSSetType(ts, TSFDEMCD));
   PetscCall(TSSetRHSFunction(ts, nullptr, rhs_callback, fd));
   PetscCall(TSSetExactFinalTime(ts, TS_EXACTFINALTIME_STEPOVER));
-  PetscCall(TSSetTimeStep(ts, fd->dt_fraction * fd->critical_dt));
+  PetscCall(TSSetTimeStep(ts, DefaultTimeStepFraction(fd, nullptr) * fd->critical_dt));
   PetscCall(TSSetPreStep(ts, pre_step));
   PetscCall(TSSetPostStep(ts, post_step));
   PetscCall(TSMonitorSet(ts, OutputMonitor, fd, nullptr));

@@ -22,6 +22,21 @@ import re
 dtc = float(re.search(r"critical time step ([0-9.e+-]+) s", p.stdout).group(1))
 
 
+def default_step(stdout):
+    """(reported step, fraction, step the progress line shows) of a run without -ts_dt."""
+    m = re.search(r"time step without -ts_dt: ([0-9.e+-]+) s, ([0-9.]+) of the critical", stdout)
+    taken = re.search(r"dt ([0-9.e+-]+) s", stdout)
+    return float(m.group(1)), float(m.group(2)), float(taken.group(1))
+
+
+for opts, expect in [(base, 0.9), (["-options_file", "examples/bar-spall/bar-spall.opts", "-fdem_output_interval", "0"], 0.45)]:
+    p, _ = T.run(opts + ["-ts_max_steps", "1", "-fdem_progress_interval", "1"])
+    reported, fraction, taken = default_step(p.stdout)
+    dtc_case = float(re.search(r"critical time step ([0-9.e+-]+) s", p.stdout).group(1))
+    T.check(fraction == expect and abs(reported / (expect * dtc_case) - 1) < 1e-6 and abs(taken / reported - 1) < 1e-3,
+            "%s: default step %.4e s = %.2f x critical (expected %.2f), taken %.4e s" % (opts[1], reported, fraction, expect, taken))
+
+
 def wave_speed(d):
     t = d["time"]
 
