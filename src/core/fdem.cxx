@@ -174,6 +174,9 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(PetscOptionsString("-fdem_output_dir", "Directory for history.csv, probes.csv, fields.h5/.xdmf", "FDemSetUp", fd->output_dir, fd->output_dir, sizeof fd->output_dir, nullptr));
   PetscCall(PetscOptionsInt("-fdem_history_interval", "Steps between rows of history.csv and probes.csv", "FDemSetUpTS", fd->history_interval, &fd->history_interval, nullptr));
   PetscCall(PetscOptionsInt("-fdem_progress_interval", "Steps between progress lines (0: none)", "FDemSetUpTS", fd->progress_interval, &fd->progress_interval, nullptr));
+  PetscCall(PetscOptionsReal("-fdem_energy_tolerance", "Stop with an error (fields written) when the total energy departs from its initial value by this fraction of the largest energy seen, checked at history rows; 0: never (-)",
+                             "FDemSetUpTS", fd->energy_tolerance, &fd->energy_tolerance, nullptr));
+  PetscCheck(fd->energy_tolerance >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_energy_tolerance %g must be >= 0", (double)fd->energy_tolerance);
   PetscCheck(fd->history_interval > 0 && fd->progress_interval >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_history_interval must be > 0, -fdem_progress_interval >= 0");
   PetscCall(PetscOptionsReal("-fdem_output_interval", "Time between field outputs to fields.h5, 0: first and last step only (s)", "FDemSetUpTS", fd->output_interval, &fd->output_interval, nullptr));
   PetscReal times[64] = {0};

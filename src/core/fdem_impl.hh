@@ -97,6 +97,7 @@ struct _p_FDem {
   PetscBool allow_unstable_dt = PETSC_FALSE;
   PetscReal dt_fraction = 0;   // -fdem_dt_fraction; 0: DefaultTimeStepFraction()
   PetscInt  history_interval = 100, progress_interval = 1000;
+  PetscReal energy_tolerance = 0.5; // stop when the energy balance is off by this fraction of the largest energy seen (0: never): catches blow-ups, not drift
   PetscReal output_interval = 0.0; // s; 0: no field output except at the end
   std::vector<PetscReal> output_times;
   PetscBool write_fields = PETSC_TRUE;
@@ -151,6 +152,7 @@ struct _p_FDem {
   PetscInt  next_output_index = 0;
   PetscReal next_output_time = 0;
   PetscInt  output_count = 0;
+  PetscReal energy_initial = 0, energy_scale = 0; // total energy at step 0; largest energy seen (J), for the balance check
   PetscLogDouble wall_start = 0;
   std::string xdmf_cells, xdmf_joints; // accumulated XDMF grid entries
   PetscViewer h5 = nullptr;

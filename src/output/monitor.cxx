@@ -5,6 +5,8 @@
 
 #include <petsctime.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace fdem {
@@ -117,6 +119,59 @@ PetscErrorCode OutputClose(FDem fd)
   PetscFunctionReturn(0);
 }
 
+// The fastest node of the state whose local vector is in fd->Uloc: speed, reference and current position, on every rank.
+static PetscErrorCode fastest_node(FDem fd, PetscReal *speed, PetscReal X[], PetscReal x[])
+{
+  const PetscScalar *u;
+  PetscFunctionBeginUser;
+  struct {
+    double  v;
+    int     rank;
+  } local = {-1.0, 0}, global;
+  PetscMPIInt rank;
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  local.rank = rank;
+  double where[2 * kDim] = {0};
+  PetscCall(VecGetArrayRead(fd->Uloc, &u));
+  for (size_t n = 0; n < fd->node_v.size(); ++n) {
+    double v2 = 0;
+    for (int d = 0; d < kDim; ++d) v2 += u[fd->node_v[n] + d] * u[fd->node_v[n] + d];
+    if (std::sqrt(v2) > local.v) {
+      local.v = std::sqrt(v2);
+      for (int d = 0; d < kDim; ++d) where[d] = fd->node_X[kDim * n + d], where[kDim + d] = fd->node_X[kDim * n + d] + u[fd->node_u[n] + d];
+    }
+  }
+  PetscCall(VecRestoreArrayRead(fd->Uloc, &u));
+  PetscCallMPI(MPI_Allreduce(&local, &global, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm));
+  PetscCallMPI(MPI_Bcast(where, 2 * kDim, MPI_DOUBLE, global.rank, comm));
+  *speed = global.v;
+  for (int d = 0; d < kDim; ++d) X[d] = where[d], x[d] = where[kDim + d];
+  PetscFunctionReturn(0);
+}
+
+// Energy balance check at a history row (-fdem_energy_tolerance): a broken balance
+// means a defect or an unstable step; stop there, with the fields written for a look.
+static PetscErrorCode check_energy_balance(FDem fd, PetscInt step, PetscReal t, Vec U, const FDemEnergies &E, bool fields_written)
+{
+  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+  PetscFunctionBeginUser;
+  if (step == 0) fd->energy_initial = E.total;
+  fd->energy_scale = std::max({fd->energy_scale, std::abs(fd->energy_initial), (double)E.kinetic, (double)(E.elastic + E.joint_elastic), std::abs((double)E.external_work)});
+  const PetscReal error = E.total - fd->energy_initial;
+  if (fd->energy_tolerance <= 0 || (std::isfinite((double)error) && std::abs(error) <= fd->energy_tolerance * fd->energy_scale)) PetscFunctionReturn(0);
+  if (fd->write_fields && !fields_written) PetscCall(WriteFields(fd, step, t, U));
+  PetscCall(OutputClose(fd)); // everything written so far is on disk
+  PetscReal speed, X[kDim], x[kDim];
+  PetscCall(fastest_node(fd, &speed, X, x));
+  SETERRQ(comm, PETSC_ERR_NOT_CONVERGED,
+          "Energy balance broken at step %" PetscInt_FMT ", t = %.6e s: total energy %.6e J against %.6e J at the start (%.3g of the largest energy %.4g J; "
+          "-fdem_energy_tolerance %g). Fastest node: %.4g m/s at (%.6g, %.6g) m, reference (%.6g, %.6g) m. %s in %s. Try a smaller -ts_dt; "
+          "-fdem_energy_tolerance 0 runs on",
+          step, (double)t, (double)E.total, (double)fd->energy_initial, (double)(error / fd->energy_scale), (double)fd->energy_scale, (double)fd->energy_tolerance,
+          (double)speed, (double)x[0], (double)x[1], (double)X[0], (double)X[1], fd->write_fields ? "Fields of this step written" : "History written", fd->output_dir);
+}
+
 PetscErrorCode OutputMonitor(TS ts, PetscInt step, PetscReal t, Vec U, void *ctx)
 {
   FDem               fd = (FDem)ctx;
@@ -142,6 +197,7 @@ PetscErrorCode OutputMonitor(TS ts, PetscInt step, PetscReal t, Vec U, void *ctx
   if (history || progress) PetscCall(FDemComputeEnergies(fd, U, &E));
   if (history) PetscCall(write_rows(fd, step, t, U, E));
   if (fields) PetscCall(WriteFields(fd, step, t, U));
+  if (history) PetscCall(check_energy_balance(fd, step, t, U, E, fields));
   if (progress) {
     PetscLogDouble now;
     PetscReal      tmax, dt;

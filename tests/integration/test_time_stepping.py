@@ -49,16 +49,23 @@ _, out = T.run(base + ["-ts_dt", repr(dtc), "-ts_max_steps", "4000", "-ts_max_ti
 h = T.csv(out + "/history.csv")
 bal = abs(h["total_energy"] - h["total_energy"][0]).max() / h["external_work"][-1]
 T.check(np.all(np.isfinite(h["total_energy"])) and bal < 0.01, "dt = critical (%.6e s): bounded, energy balance error %.2e of the work done" % (dtc, bal))
-_, out = T.run(base + ["-ts_dt", repr(1.1 * dtc), "-ts_max_steps", "4000", "-ts_max_time", "1", "-fdem_allow_unstable_dt"])
+_, out = T.run(base + ["-ts_dt", repr(1.1 * dtc), "-ts_max_steps", "4000", "-ts_max_time", "1", "-fdem_allow_unstable_dt", "-fdem_energy_tolerance", "0"])
 h = T.csv(out + "/history.csv")
 e = h["kinetic"] + h["elastic"] + h["joint_elastic"]
 T.check(not np.all(np.isfinite(e)) or e[-1] > 1e3 * max(abs(h["external_work"]).max(), 1e-30),
         "dt = 1.1 x critical: unstable, as the estimate says")
+# The energy-balance check (-fdem_energy_tolerance, default 0.5) stops that run early, saying where.
+p, out = T.run(base + ["-ts_dt", repr(1.1 * dtc), "-ts_max_steps", "4000", "-ts_max_time", "1", "-fdem_allow_unstable_dt"], expect_ok=False)
+h = T.csv(out + "/history.csv")
+stopped = re.search(r"Energy balance broken at step (\d+)", p.stdout + p.stderr)
+T.check(p.returncode != 0 and stopped is not None and int(stopped.group(1)) == int(h["step"][-1]) and int(stopped.group(1)) < 4000
+        and abs(h["total_energy"][-1] - h["total_energy"][0]) > 0.5 * max(h["kinetic"].max(), abs(h["total_energy"][0])),
+        "dt = 1.1 x critical without -fdem_energy_tolerance 0: stopped by the energy check at step %s (history up to it kept)" % (stopped.group(1) if stopped else "-"))
 p, _ = T.run(base + ["-ts_dt", repr(1.1 * dtc)], expect_ok=False)
 T.check(p.returncode != 0 and "-fdem_allow_unstable_dt" in p.stdout + p.stderr, "dt = 1.1 x critical refused without -fdem_allow_unstable_dt")
 
 c_ref = None
-for ts in [["-ts_type", "fdemcd"], ["-ts_type", "rk", "-ts_rk_type", "4"], ["-ts_type", "ssp", "-ts_ssp_type", "rk104"], ["-ts_type", "euler"]]:
+for ts in [["-ts_type", "fdemcd"], ["-ts_type", "rk", "-ts_rk_type", "4"], ["-ts_type", "ssp", "-ts_ssp_type", "rk104"], ["-ts_type", "euler", "-fdem_energy_tolerance", "0"]]:  # euler gains energy: the blow-up check is off
     _, out = T.run(base + ts + ["-ts_dt", repr(0.5 * dtc), "-ts_max_time", "1.6e-5"])
     d = T.csv(out + "/probes.csv")
     if ts[1] == "euler":
