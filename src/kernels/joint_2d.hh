@@ -1,8 +1,13 @@
 // 2D joint element (METHOD.md Sec. 4): two coincident edges A = (A0,A1) and
 // B = (B0,B1) of neighbouring triangles, Ai and Bi from the same mesh vertex.
-// Opening and slip are measured in the current mean joint direction at the
+// Opening and slip are measured in the current direction of edge A at the
 // two end points (nodal, Lobatto, integration: no spurious traction
 // oscillation for stiff penalties), each with weight L0/2 * thickness.
+// Edge A's direction, not the mean of A and B: a joint with one point broken
+// can swing open about the other like a door, and the mean of the two edges
+// vanishes and reverses at 180 degrees, which would turn the broken point's
+// opening of two edge lengths into a compression of two edge lengths in one
+// step (decision 18). An element edge does not shrink to zero; the mean can.
 #pragma once
 #include "kernels/cohesive_law.hh"
 #include <Eigen/Dense>
@@ -17,13 +22,13 @@ struct Joint2DResult {
   double energy     = 0;      // recoverable energy of the joint
 };
 
-// Current joint frame: tangent t along the mean of the two edges, normal n = t rotated by
-// -90 degrees; returns 1/|mean edge| (needed for the rotation term of the forces).
+// Current joint frame: tangent t along edge A (A0 -> A1), normal n = t rotated by
+// -90 degrees; returns 1/|A1 - A0| (needed for the rotation term of the forces).
 inline double joint_frame_2d(const Vec2 x[4], Vec2 &t, Vec2 &n)
 {
-  const Vec2   mid     = 0.5 * ((x[1] - x[0]) + (x[3] - x[2]));
-  const double inv_len = 1.0 / mid.norm();
-  t                    = inv_len * mid;
+  const Vec2   edge    = x[1] - x[0];
+  const double inv_len = 1.0 / edge.norm();
+  t                    = inv_len * edge;
   n                    = Vec2(t.y(), -t.x());
   return inv_len;
 }
@@ -50,16 +55,16 @@ inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const 
     fp[i] = area_weight * (tr.normal * n + tr.shear * t); // pulls B back to A
     rotation_moment += area_weight * (tr.shear * r.opening[i] - tr.normal * r.slip[i]);
   }
-  // The opening and slip are measured along the joint's current direction, so
+  // The opening and slip are measured along edge A's current direction, so
   // turning it changes them too: d(delta_i) = ... - s_i dtheta, d(s_i) = ... + delta_i dtheta,
-  // dtheta = n.d(mid)/|mid|. Without this term the forces are not the gradient of the
+  // dtheta = n.d(A1 - A0)/|A1 - A0|. Without this term the forces are not the gradient of the
   // joint energy and a rotating, softening joint creates or destroys energy. It vanishes
   // for the linear penalty (sigma = k delta, tau = k s), i.e. every intact, compressed joint.
-  const Vec2 fr = (0.5 * rotation_moment * inv_len) * n;
+  const Vec2 fr = (rotation_moment * inv_len) * n;
   f[0] = fp[0] + fr;
   f[1] = fp[1] - fr;
-  f[2] = fr - fp[0];
-  f[3] = -fp[1] - fr;
+  f[2] = -fp[0];
+  f[3] = -fp[1];
   return r;
 }
 

@@ -549,6 +549,40 @@ TEST(Joint2D, BreakingPointLetsGoItsElasticShearEnergy)
   EXPECT_EQ(joint_break_release(rs, 0, 0.0, w, ms, js), 0.0);
 }
 
+TEST(Joint2D, HalfBrokenJointSwingsOpenLikeADoorWithoutAJump)
+{
+  // Point 0 broken, point 1 intact and unstretched: cell B can swing about A1 = B1 like a
+  // door (decision 18). While it opens (0 < phi < 180 deg) the broken point carries no
+  // traction, so the joint has no energy and no force; just past 180 deg the faces start
+  // to press, from zero. With the frame on the mean of the two edges, which vanishes and
+  // reverses at 180 deg, the broken point's opening of 2 L became a compression of 2 L in
+  // one step: an energy of order k L^2 w from nothing (the C2 blow-up at 340.7 us).
+  const CohesiveProperties m = glass();
+  const JointScales j        = joint_scales(m, kH);
+  const double L = kH, w = 0.5 * L * 0.01, committed[2] = {1.0, 0.0};
+  const double scale = 0.5 * j.stiffness * L * L * w; // energy of a compression of one edge length
+  auto swung = [&](double phi_deg, Vec2 f[4]) {
+    const double phi = phi_deg * M_PI / 180;
+    Vec2 x[4]        = {Vec2(0, 0), Vec2(L, 0), Vec2(L - L * std::cos(phi), -L * std::sin(phi)), Vec2(L, 0)};
+    for (int k = 0; k < 4; ++k) f[k].setZero();
+    return joint_forces_2d(x, w, committed, m, j, f);
+  };
+  for (double phi : {10.0, 90.0, 170.0, 179.9}) {
+    Vec2 f[4];
+    const Joint2DResult r = swung(phi, f);
+    EXPECT_GT(r.opening[0], 0.0) << phi;
+    EXPECT_EQ(r.energy, 0.0) << phi; // no traction at either point: exactly zero
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(f[k].norm(), 0.0) << phi;
+  }
+  // 0.1 deg past: the broken point is pressed by L sin(0.1 deg) = 1.7e-3 L, energy 3e-6 of
+  // `scale` (the mean-edge frame gave about 4 scale).
+  Vec2 f[4];
+  const Joint2DResult r = swung(180.1, f);
+  EXPECT_LT(r.opening[0], 0.0);
+  EXPECT_LT(r.energy, 1e-5 * scale);
+  EXPECT_LT(f[2].norm(), 1e-2 * j.stiffness * L * w);
+}
+
 TEST(Joint2D, ForcesAreTheGradientOfTheJointEnergy)
 {
   // At fixed committed damage and below the envelope the joint is elastic, so its nodal forces
