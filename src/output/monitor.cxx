@@ -137,15 +137,15 @@ static PetscErrorCode fastest_node(FDem fd, PetscReal *speed, PetscReal X[], Pet
   for (size_t n = 0; n < fd->node_v.size(); ++n) {
     double v2 = 0;
     for (int d = 0; d < kDim; ++d) v2 += u[fd->node_v[n] + d] * u[fd->node_v[n] + d];
-    if (std::sqrt(v2) > local.v) {
-      local.v = std::sqrt(v2);
+    if (v2 > local.v) { // squared speed until the reduction
+      local.v = v2;
       for (int d = 0; d < kDim; ++d) where[d] = fd->node_X[kDim * n + d], where[kDim + d] = fd->node_X[kDim * n + d] + u[fd->node_u[n] + d];
     }
   }
   PetscCall(VecRestoreArrayRead(fd->Uloc, &u));
   PetscCallMPI(MPI_Allreduce(&local, &global, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm));
   PetscCallMPI(MPI_Bcast(where, 2 * kDim, MPI_DOUBLE, global.rank, comm));
-  *speed = global.v;
+  *speed = std::sqrt(global.v);
   for (int d = 0; d < kDim; ++d) X[d] = where[d], x[d] = where[kDim + d];
   PetscFunctionReturn(0);
 }
