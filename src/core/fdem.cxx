@@ -465,10 +465,10 @@ PetscErrorCode FDemView(FDem fd, PetscViewer viewer)
       PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: %s displacement held\n", b.name.c_str(), b.kind == BoundaryKind::fix_x ? "x" : "y"));
     if (b.kind == BoundaryKind::velocity) PetscCall(PetscViewerASCIIPrintf(viewer, "boundary %s: velocity (%g, %g) m/s\n", b.name.c_str(), (double)b.velocity[0], (double)b.velocity[1]));
   }
-  char joints_alone[64] = "no joints";
-  if (fd->n_joints_global > 0) PetscCall(PetscSNPrintf(joints_alone, sizeof joints_alone, "joints alone %.4e s", (double)fd->critical_dt_joint));
-  PetscCall(PetscViewerASCIIPrintf(viewer, "critical time step %.6e s (power iteration on M^-1 K, %" PetscInt_FMT " iterations; Courant estimates: elements alone %.4e s, %s)\n",
-                                   (double)fd->critical_dt, fd->critical_dt_iterations, (double)fd->critical_dt_element, joints_alone));
+  char courant[128];
+  PetscCall(DescribeCourantEstimates(fd, courant, sizeof courant));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "critical time step %.6e s (power iteration on M^-1 K, %" PetscInt_FMT " iterations; Courant estimates: %s)\n",
+                                   (double)fd->critical_dt, fd->critical_dt_iterations, courant));
   const char     *why;
   const PetscReal fraction = DefaultTimeStepFraction(fd, &why);
   PetscCall(PetscViewerASCIIPrintf(viewer, "time step without -ts_dt: %.6e s, %g of the critical step (%s)\n", (double)(fraction * fd->critical_dt), (double)fraction, why));

@@ -175,6 +175,9 @@ PetscErrorCode ComputeCriticalTimeStep(FDem, PetscInt max_iterations);
 // The step taken when -ts_dt is not given, as a fraction of the critical one:
 // -fdem_dt_fraction, else 0.45 if a region's joints can break, 0.9 if not (decision 17).
 PetscReal DefaultTimeStepFraction(FDem, const char **why);
+// "elements alone X s, joints alone Y s" (or "no joints"): the Courant estimates beside
+// the critical step, for the view and for the refusal of a too-large step.
+PetscErrorCode DescribeCourantEstimates(FDem, char text[], size_t len);
 PetscErrorCode AssembleForcesLocal(FDem, Vec Uloc, Vec Floc, PetscReal *damping_power);
 PetscErrorCode CommitDamage(FDem, Vec U, bool local_positions_current);
 // Energy joint j has dissipated (J, for the model's thickness): both points' G(D)

@@ -113,4 +113,13 @@ PetscReal DefaultTimeStepFraction(FDem fd, const char **why)
   return fraction;
 }
 
+PetscErrorCode DescribeCourantEstimates(FDem fd, char text[], size_t len)
+{
+  PetscFunctionBeginUser;
+  if (fd->n_joints_global > 0)
+    PetscCall(PetscSNPrintf(text, len, "elements alone %.4e s, joints alone %.4e s", (double)fd->critical_dt_element, (double)fd->critical_dt_joint));
+  else PetscCall(PetscSNPrintf(text, len, "elements alone %.4e s, no joints", (double)fd->critical_dt_element));
+  PetscFunctionReturn(0);
+}
+
 } // namespace fdem

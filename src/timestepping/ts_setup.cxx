@@ -37,10 +37,12 @@ static PetscErrorCode pre_step(TS ts)
   PetscCall(get_fdem(ts, &fd));
   PetscCall(TSGetTimeStep(ts, &dt));
   if (dt > fd->critical_dt * (1 + 1e-12)) {
+    char courant[128];
+    PetscCall(DescribeCourantEstimates(fd, courant, sizeof courant));
     PetscCheck(fd->allow_unstable_dt, PetscObjectComm((PetscObject)ts), PETSC_ERR_USER_INPUT,
-               "-ts_dt %g s exceeds the critical time step %g s of this model (elements alone %g s, joints alone %g s): give -ts_dt %.3g or smaller, a lower "
+               "-ts_dt %g s exceeds the critical time step %g s of this model (Courant estimates: %s): give -ts_dt %.3g or smaller, a lower "
                "joint penalty, or -fdem_allow_unstable_dt to run anyway",
-               (double)dt, (double)fd->critical_dt, (double)fd->critical_dt_element, (double)fd->critical_dt_joint, (double)fd->critical_dt);
+               (double)dt, (double)fd->critical_dt, courant, (double)fd->critical_dt);
     if (!fd->warned_dt) {
       PetscCall(PetscPrintf(PetscObjectComm((PetscObject)ts), "WARNING: -ts_dt %g s exceeds the critical time step %g s (-fdem_allow_unstable_dt given)\n",
                             (double)dt, (double)fd->critical_dt));
