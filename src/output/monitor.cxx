@@ -119,11 +119,12 @@ PetscErrorCode OutputClose(FDem fd)
   PetscFunctionReturn(0);
 }
 
-// The fastest node of the state whose local vector is in fd->Uloc: speed, reference and current position, on every rank.
-static PetscErrorCode fastest_node(FDem fd, PetscReal *speed, PetscReal X[], PetscReal x[])
+// The fastest node of state U: speed, reference and current position, on every rank (error path only).
+static PetscErrorCode fastest_node(FDem fd, Vec U, PetscReal *speed, PetscReal X[], PetscReal x[])
 {
   const PetscScalar *u;
   PetscFunctionBeginUser;
+  PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
   struct {
     double  v;
     int     rank;
@@ -163,7 +164,7 @@ static PetscErrorCode check_energy_balance(FDem fd, PetscInt step, PetscReal t, 
   if (fd->write_fields && !fields_written) PetscCall(WriteFields(fd, step, t, U));
   PetscCall(OutputClose(fd)); // everything written so far is on disk
   PetscReal speed, X[kDim], x[kDim];
-  PetscCall(fastest_node(fd, &speed, X, x));
+  PetscCall(fastest_node(fd, U, &speed, X, x));
   SETERRQ(comm, PETSC_ERR_NOT_CONVERGED,
           "Energy balance broken at step %" PetscInt_FMT ", t = %.6e s: total energy %.6e J against %.6e J at the start (%.3g of the largest energy %.4g J; "
           "-fdem_energy_tolerance %g). Fastest node: %.4g m/s at (%.6g, %.6g) m, reference (%.6g, %.6g) m. %s in %s. Try a smaller -ts_dt; "

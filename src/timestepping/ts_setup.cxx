@@ -40,9 +40,9 @@ static PetscErrorCode pre_step(TS ts)
     char courant[128];
     PetscCall(DescribeCourantEstimates(fd, courant, sizeof courant));
     PetscCheck(fd->allow_unstable_dt, PetscObjectComm((PetscObject)ts), PETSC_ERR_USER_INPUT,
-               "-ts_dt %g s exceeds the critical time step %g s of this model (Courant estimates: %s): give -ts_dt %.3g or smaller, a lower "
-               "joint penalty, or -fdem_allow_unstable_dt to run anyway",
-               (double)dt, (double)fd->critical_dt, courant, (double)fd->critical_dt);
+               "-ts_dt %g s exceeds the critical time step %g s of this model (Courant estimates: %s): give -ts_dt %.3g or smaller%s, or "
+               "-fdem_allow_unstable_dt to run anyway",
+               (double)dt, (double)fd->critical_dt, courant, (double)fd->critical_dt, fd->n_joints_global > 0 ? ", a lower joint penalty" : "");
     if (!fd->warned_dt) {
       PetscCall(PetscPrintf(PetscObjectComm((PetscObject)ts), "WARNING: -ts_dt %g s exceeds the critical time step %g s (-fdem_allow_unstable_dt given)\n",
                             (double)dt, (double)fd->critical_dt));
