@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <tuple>
 
 namespace fdem {
 
@@ -102,15 +103,9 @@ bool touches_open_vertex(FDem fd, PetscInt e, const std::vector<Point> &vertices
   return false;
 }
 
-// Pairs that never touch through contact (decided on reference positions):
-// - glued: they share an edge (two reference points) whose joint is intact;
-// - corner neighbours: they share exactly one mesh vertex. Their corners
-//   overlap whenever the glued glass around the vertex is compressed, which
-//   the joints already resist; counting it again as contact stiffens the
-//   model far beyond the critical step (measured: unstable at 0.3 of it).
-//   Faces behind a broken joint share two vertices and do touch.
-// Reference vertices elements a and b share; the first two slots of a in sa.
-int shared_vertices(const PetscReal *ra, const PetscReal *rb, int sa[2])
+// Reference vertices elements a and b share (records ra, rb); the slots of
+// the first two in a (sa) and in b (sb).
+int shared_vertices(const PetscReal *ra, const PetscReal *rb, int sa[2], int sb[2])
 {
   const PetscReal *Xa = ra + 14, *Xb = rb + 14;
   auto same = [](const PetscReal *p, const PetscReal *q) { return p[0] == q[0] && p[1] == q[1]; };
@@ -118,21 +113,91 @@ int shared_vertices(const PetscReal *ra, const PetscReal *rb, int sa[2])
   for (int k = 0; k < nen; ++k)
     for (int l = 0; l < nen; ++l)
       if (same(Xa + 2 * k, Xb + 2 * l)) {
-        if (shared < 2) sa[shared] = k;
+        if (shared < 2) sa[shared] = k, sb[shared] = l;
         shared++;
       }
   return shared;
 }
 
-bool excluded(const PetscReal *ra, const PetscReal *rb)
+Point corner_point(const PetscReal *r, int c) { return {r[14 + 2 * c], r[15 + 2 * c]}; }
+
+// Corner groups (ContactState::corner_group) of the gathered elements:
+// union-find over (element, corner) joining, for every edge two elements
+// share through a joint that is not fully broken, their corners at both ends.
+// Two corners at one vertex are then in one group exactly when a walk around
+// the vertex leads from one cell to the other across such joints only. Every
+// cell around an open vertex is active (touches_open_vertex), so its groups
+// are complete on every rank; around a closed vertex every edge is a joint
+// that holds (-1: all linked). Depends on the gathered records only, in
+// global order: the same on every rank and in serial.
+void group_corners(ContactState &C, const std::vector<Point> &open)
 {
-  int sa[2] = {-1, -1};
-  const int shared = shared_vertices(ra, rb, sa);
-  if (shared == 1) return true;
+  const PetscInt        nact = (PetscInt)(C.records.size() / kRecord);
+  std::vector<PetscInt> parent(nen * nact);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](PetscInt a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  struct Edge {
+    Point    p, q; // end points, p < q
+    PetscInt s;    // sorted element
+    int      k;    // its edge: corners k, k+1
+  };
+  std::vector<Edge> glued;
+  for (PetscInt s = 0; s < nact; ++s) {
+    const PetscReal *r = &C.records[kRecord * s];
+    for (int k = 0; k < nen; ++k)
+      if (((int)r[21] >> k) & 1) {
+        Point p = corner_point(r, k), q = corner_point(r, (k + 1) % nen);
+        if (q < p) std::swap(p, q);
+        glued.push_back({p, q, s, k});
+      }
+  }
+  std::sort(glued.begin(), glued.end(), [](const Edge &a, const Edge &b) { return std::tie(a.p, a.q, a.s) < std::tie(b.p, b.q, b.s); });
+  for (size_t a = 0, b; a < glued.size(); a = b) {
+    for (b = a + 1; b < glued.size() && glued[b].p == glued[a].p && glued[b].q == glued[a].q; ++b) {
+      int sa[2], sb[2];
+      if (shared_vertices(&C.records[kRecord * glued[a].s], &C.records[kRecord * glued[b].s], sa, sb) != 2) continue;
+      for (int v = 0; v < 2; ++v) {
+        const PetscInt x = root(nen * glued[a].s + sa[v]), y = root(nen * glued[b].s + sb[v]);
+        parent[std::max(x, y)] = std::min(x, y);
+      }
+    }
+  }
+  C.corner_group.resize(nen * nact);
+  for (PetscInt s = 0; s < nact; ++s)
+    for (int c = 0; c < nen; ++c) {
+      const bool is_open = std::binary_search(open.begin(), open.end(), corner_point(&C.records[kRecord * s], c));
+      C.corner_group[nen * s + c] = is_open ? root(nen * s + c) : -1;
+    }
+}
+
+// Pairs that never touch through contact (decided on reference positions,
+// sorted elements i and j):
+// - glued: they share an edge (two reference points) whose joint is not
+//   fully broken (its compression holds the faces apart, decision 12);
+// - corner neighbours (exactly one shared mesh vertex) while the cells
+//   around the vertex still link them (corner_group). Their corners overlap
+//   whenever the glued glass around the vertex is compressed, which those
+//   joints already resist; counting it again as contact stiffens the model
+//   far beyond the critical step (measured: unstable at 0.3 of it). Once
+//   every way around the vertex crosses a fully broken joint or a free
+//   edge, the two cells are separate pieces there and touch.
+// Faces behind a fully broken joint share two vertices and do touch.
+bool excluded(const ContactState &C, PetscInt i, PetscInt j)
+{
+  const PetscReal *ri = &C.records[kRecord * i], *rj = &C.records[kRecord * j];
+  int              si[2] = {-1, -1}, sj[2] = {-1, -1};
+  const int        shared = shared_vertices(ri, rj, si, sj);
+  if (shared == 1) {
+    const PetscInt gi = C.corner_group[nen * i + si[0]], gj = C.corner_group[nen * j + sj[0]];
+    return gi < 0 || gi == gj;
+  }
   if (shared != 2) return false;
-  // The shared edge of a: slots sa[0] < sa[1]; edge k joins slots k and k+1.
-  const int k = (sa[1] == sa[0] + 1) ? sa[0] : sa[1];
-  return ((int)ra[21] >> k) & 1;
+  // The shared edge of i: slots si[0] < si[1]; edge k joins slots k and k+1.
+  const int k = (si[1] == si[0] + 1) ? si[0] : si[1];
+  return ((int)ri[21] >> k) & 1;
 }
 
 PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
@@ -144,8 +209,8 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
   PetscInt broken = fd->joints.n_broken_points; // points only break in the post-step commit
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &broken, 1, MPIU_INT, MPI_SUM, comm));
   const bool new_set = broken != C.active_signature;
+  std::vector<Point> vertices;
   if (new_set) {
-    std::vector<Point> vertices;
     PetscCall(open_vertices(fd, &vertices));
     C.local_active.clear();
     for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
@@ -192,6 +257,7 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
   for (PetscInt g = 0; g < nact; ++g) std::copy(&all[kRecord * g], &all[kRecord * g + kRecord], &C.records[kRecord * C.order[g]]);
   C.xy.resize(6 * nact);
   for (PetscInt s = 0; s < nact; ++s) std::copy(&C.records[kRecord * s + 2], &C.records[kRecord * s + 8], &C.xy[6 * s]);
+  if (new_set) group_corners(C, vertices);
   PetscFunctionReturn(0);
 }
 
@@ -312,7 +378,7 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
       if (a == b && fd->regions[a].discretisation == Discretisation::fem) return true; // one shared-node body
       if (C.owner_local[i] < 0 && C.owner_local[j] < 0) return true;                 // another rank's pair
       (void)n;
-      return excluded(ri, rj);
+      return excluded(C, i, j);
     });
     // Pairs touching before the search (by element keys, which survive a new active set).
     std::vector<std::array<PetscReal, 4>> touched;
@@ -349,8 +415,10 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
     const bool first_touch = r.touching && !C.pair_touched[p];
     C.pair_touched[p]      = r.touching;
     if (!r.touching) continue;
-    int sa[2];
-    if (first_touch && C.owner_local[i] >= 0 && shared_vertices(ri, rj, sa) != 2) { // rare: not the faces of a broken joint
+    int si[2], sj[2];
+    // Rare: neither the faces of a broken joint nor corner neighbours just
+    // unlinked, whose contact takes over from the joints' compression.
+    if (first_touch && C.owner_local[i] >= 0 && shared_vertices(ri, rj, si, sj) == 0) {
       const PetscReal E = fd->thickness * (C.conservative || energy ? r.energy : contact::triangle_contact(xi, xj, Ep, true).energy);
       C.first_touches++;
       C.first_touch_energy += E;

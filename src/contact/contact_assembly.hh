@@ -26,6 +26,11 @@ struct ContactState {
   std::vector<PetscInt>  owner_local;    // sorted position -> local element (or -1)
   std::vector<double>    xy;             // current node coordinates, 6 per sorted element
   std::vector<int>       tri_nodes;      // 3 per sorted element
+  // Per sorted element and corner: which cells around that mesh vertex are
+  // still linked to it by joints that are not fully broken (equal numbers:
+  // linked; -1: every edge at the vertex is closed, all linked). Corner
+  // neighbours stay out of contact while linked (decision 11).
+  std::vector<PetscInt>  corner_group;
   PetscInt  active_signature = -1;       // broken joint points when the active set was made
   bool      grid_valid = false;
   std::vector<PetscReal> elem_force;     // contact forces on the owned elements, 6 per element
@@ -36,8 +41,9 @@ struct ContactState {
   // Pairs met already overlapping (a missed approach, or too large a step):
   // per candidate pair its element keys, whether it touched at the last
   // evaluation; the contact energy at their first touch of the pairs other
-  // than the two faces of a broken joint (whose contact takes over from the
-  // joint's compression), this rank's share.
+  // than neighbours (the two faces of a broken joint, corner neighbours just
+  // unlinked: their contact takes over from the joints' compression), this
+  // rank's share.
   std::vector<std::array<PetscReal, 4>> pair_keys;
   std::vector<char> pair_touched;
   PetscInt  first_touches = 0;

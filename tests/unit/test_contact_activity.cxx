@@ -1,16 +1,21 @@
-// Which elements take part in contact (docs/DECISIONS.md 11): a cell joins
-// once one of its vertices lies on an open edge, and a joint with one broken
-// point already opens its edge (its faces can gape wide enough for a fragment
-// to enter), while the joint's own two cells stay out of contact with each
-// other until the whole joint is broken. White-box: reads the contact state after a force
-// evaluation of the glass disc of two-discs.geo.
+// Which elements take part in contact and which pairs never touch
+// (docs/DECISIONS.md 11): a cell joins once one of its vertices lies on an
+// open edge, and a joint with one broken point already opens its edge (its
+// faces can gape wide enough for a fragment to enter), while the joint's own
+// two cells stay out of contact with each other until the whole joint is
+// broken; two cells sharing one vertex stay out of contact while joints that
+// are not fully broken link them around it. White-box: reads the contact
+// state after force evaluations of the glass disc of two-discs.geo.
 #include "contact/contact_assembly.hh"
+#include "contact/contact_kernel.hh"
 #include "core/fdem_impl.hh"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -35,11 +40,11 @@ bool pair_listed(const fdem::ContactState &C, PetscInt a, PetscInt b)
   return false;
 }
 
-} // namespace
-
-TEST(ContactActivity, HalfBrokenJointOpensItsCellsToContactButNotToEachOther)
+// The glass disc of two-discs.geo as a fracturing FEM-DEM region (the other
+// disc shared-node FEM), contact on, at rest: U = 0, forces evaluated once.
+void make_discs(const std::string &prefix, FDem *fd, Vec *U, Vec *F)
 {
-  const std::string P = "-act_fdem_";
+  const std::string P = "-" + prefix + "fdem_";
   set((P + "mesh").c_str(), std::string(FDEM_SOURCE_DIR) + "/tests/integration/meshes/two-discs.geo");
   for (const char *r : {"disc_left", "disc_right"}) {
     set((P + r + "_density").c_str(), "2500");
@@ -50,18 +55,25 @@ TEST(ContactActivity, HalfBrokenJointOpensItsCellsToContactButNotToEachOther)
   set((P + "disc_left_fracture_energy").c_str(), "4");
   set((P + "disc_right_discretisation").c_str(), "fem");
   set((P + "contact").c_str(), "1");
-  set((P + "output_dir").c_str(), "/tmp/fdem-unit-activity");
+  set((P + "output_dir").c_str(), std::string(FDEM_TEST_OUTPUT_DIR) + "/" + prefix);
   set((P + "write_fields").c_str(), "0");
   set((P + "progress_interval").c_str(), "0");
+  ASSERT_EQ(FDemCreate(PETSC_COMM_WORLD, fd), 0);
+  ASSERT_EQ(FDemSetOptionsPrefix(*fd, prefix.c_str()), 0);
+  ASSERT_EQ(FDemSetFromOptions(*fd), 0);
+  ASSERT_EQ(FDemSetUp(*fd), 0);
+  ASSERT_EQ(FDemCreateState(*fd, U), 0);
+  ASSERT_EQ(VecDuplicate(*U, F), 0);
+  ASSERT_EQ(FDemComputeForces(*fd, 0.0, *U, *F), 0);
+}
+
+} // namespace
+
+TEST(ContactActivity, HalfBrokenJointOpensItsCellsToContactButNotToEachOther)
+{
   FDem fd;
   Vec  U, F;
-  ASSERT_EQ(FDemCreate(PETSC_COMM_WORLD, &fd), 0);
-  ASSERT_EQ(FDemSetOptionsPrefix(fd, "act_"), 0);
-  ASSERT_EQ(FDemSetFromOptions(fd), 0);
-  ASSERT_EQ(FDemSetUp(fd), 0);
-  ASSERT_EQ(FDemCreateState(fd, &U), 0);
-  ASSERT_EQ(VecDuplicate(U, &F), 0);
-  ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
+  ASSERT_NO_FATAL_FAILURE(make_discs("act_", &fd, &U, &F));
   const fdem::ContactState &C = *fd->contact;
   const fdem::Joints       &J = fd->joints;
   // An interior glass cell: three glued edges, itself and its three neighbours not in contact.
@@ -118,6 +130,134 @@ TEST(ContactActivity, HalfBrokenJointOpensItsCellsToContactButNotToEachOther)
   EXPECT_EQ(fd->joints.n_broken, 1);
   ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
   EXPECT_TRUE(pair_listed(C, e, f));
+  ASSERT_EQ(VecDestroy(&F), 0);
+  ASSERT_EQ(VecDestroy(&U), 0);
+  ASSERT_EQ(FDemDestroy(&fd), 0);
+}
+
+// Corner neighbours (decision 11): two glass cells a, b sharing only an
+// interior vertex V. While one way around V from a to b crosses only joints
+// that are not fully broken (here each with one point broken, the rest of the
+// disc fully broken), the pair stays out of contact: b pushed onto a exerts
+// no contact force on it. Once one of those joints is fully broken too (the
+// whole disc broken), b pushed onto a gets exactly the force the contact
+// kernel gives for that geometry, as an edge neighbour does (the old code
+// excluded corner neighbours forever: zero force).
+TEST(ContactActivity, CornerNeighboursTouchOnceNoIntactJointLinksThemAroundTheVertex)
+{
+  FDem fd;
+  Vec  U, F, Z;
+  ASSERT_NO_FATAL_FAILURE(make_discs("corner_", &fd, &U, &F));
+  ASSERT_TRUE(fd->alias_local) << "serial test: the state vector is indexed by the local offsets";
+  ASSERT_EQ(VecDuplicate(U, &Z), 0); // the reference state, for the damage commits
+  const fdem::ContactState &C = *fd->contact;
+  fdem::Joints             &J = fd->joints;
+  auto slot_of = [&](PetscInt e, const PetscReal *X) {
+    for (int c = 0; c < 3; ++c)
+      if (fd->elem_Xref[2 * (3 * e + c)] == X[0] && fd->elem_Xref[2 * (3 * e + c) + 1] == X[1]) return c;
+    return -1;
+  };
+  auto n_shared = [&](PetscInt a, PetscInt b) {
+    int n = 0;
+    for (int c = 0; c < 3; ++c) n += slot_of(b, &fd->elem_Xref[2 * (3 * a + c)]) >= 0;
+    return n;
+  };
+  // An interior vertex V of the glass disc (a corner of a cell not in contact
+  // at rest, so no cell around V has an open edge) with a corner-neighbour pair.
+  PetscReal V[2] = {0, 0};
+  PetscInt  a = -1, b = -1;
+  for (PetscInt e = 0; e < fd->n_owned_cells && b < 0; ++e) {
+    if (fd->elem_region[e] != 0 || std::find(C.local_active.begin(), C.local_active.end(), e) != C.local_active.end()) continue;
+    for (int c = 0; c < 3 && b < 0; ++c) {
+      V[0] = fd->elem_Xref[2 * (3 * e + c)], V[1] = fd->elem_Xref[2 * (3 * e + c) + 1];
+      bool interior = true;
+      for (PetscInt o = 0; o < fd->n_owned_cells; ++o)
+        if (slot_of(o, V) >= 0) interior = interior && std::find(C.local_active.begin(), C.local_active.end(), o) == C.local_active.end();
+      for (PetscInt o = 0; o < fd->n_owned_cells && interior && b < 0; ++o)
+        if (o != e && slot_of(o, V) >= 0 && n_shared(e, o) == 1) a = e, b = o;
+    }
+  }
+  ASSERT_GE(b, 0) << "no interior vertex with corner neighbours in the glass disc";
+  // One way around V from a to b: the joints on the edges at V.
+  std::vector<PetscInt> way;
+  for (PetscInt c = a, came = -1; c != b && way.size() < 20;) {
+    PetscInt next = -1;
+    for (int k = 0; k < 3 && next < 0; ++k) {
+      const PetscInt ej = fd->elem_edge_joint[3 * c + k], j = ej >> 1;
+      const bool     at_V = slot_of(c, V) == k || slot_of(c, V) == (k + 1) % 3;
+      if (ej < 0 || !at_V || j == came) continue;
+      way.push_back(j);
+      next = J.cells[2 * j] == c ? J.cells[2 * j + 1] : J.cells[2 * j];
+      came = j;
+    }
+    ASSERT_GE(next, 0) << "the cells around V are not linked by joints";
+    c = next;
+  }
+  ASSERT_GE(way.size(), 2u);
+  // Everything broken except the joints of that way, which keep one point each.
+  for (PetscInt j = 0; j < J.size(); ++j) {
+    const bool kept = std::find(way.begin(), way.end(), j) != way.end();
+    J.damage[2 * j] = 1.0;
+    if (!kept) J.damage[2 * j + 1] = 1.0;
+  }
+  ASSERT_EQ(fdem::CommitDamage(fd, Z, false), 0);
+  EXPECT_EQ(J.n_broken, J.size() - (PetscInt)way.size());
+  // b pushed rigidly onto a: its corner at V moves into a, towards a's centroid,
+  // by a twentieth of the element size.
+  PetscReal dir[2] = {-V[0], -V[1]};
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 2; ++d) dir[d] += fd->elem_Xref[2 * (3 * a + c) + d] / 3;
+  const PetscReal h = std::sqrt(2 * fd->elem_volume[b] / fd->thickness), len = std::hypot(dir[0], dir[1]);
+  PetscScalar    *u;
+  ASSERT_EQ(VecGetArray(U, &u), 0);
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 2; ++d) u[fd->elem_uoff[3 * b + c] + d] = 0.05 * h * dir[d] / len;
+  ASSERT_EQ(VecRestoreArray(U, &u), 0);
+  auto force_on_a = [&](fdem::contact::Tri *f) {
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d) (*f)(d, c) = C.elem_force[6 * a + 2 * c + d];
+  };
+  fdem::contact::Tri fa;
+  ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
+  EXPECT_FALSE(pair_listed(C, a, b)) << "linked around V on one side by joints that still hold";
+  force_on_a(&fa);
+  EXPECT_EQ(fa.cwiseAbs().maxCoeff(), 0.0);
+  // The kernel for the same two triangles (a at rest, b displaced), called
+  // directly; a touches nothing else (its other neighbours are at rest and
+  // meet it along whole edges or at a point: no overlap area). The pair may
+  // be evaluated with the roles swapped, which changes the conservative
+  // force only by round-off.
+  fdem::contact::Tri xa, xb;
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 2; ++d) {
+      xa(d, c) = fd->elem_Xref[2 * (3 * a + c) + d];
+      xb(d, c) = fd->elem_Xref[2 * (3 * b + c) + d] + 0.05 * h * dir[d] / len;
+    }
+  ASSERT_TRUE(C.conservative);
+  const fdem::contact::ContactResult r = fdem::contact::triangle_contact_conservative(xb, xa, C.pair_penalty[0]);
+  ASSERT_TRUE(r.touching);
+  const fdem::contact::Tri expected = fd->thickness * r.force_t;
+  ASSERT_GT(expected.cwiseAbs().maxCoeff(), 0.0);
+  auto expect_kernel_force = [&](const char *when) {
+    ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
+    EXPECT_TRUE(pair_listed(C, a, b)) << when;
+    force_on_a(&fa);
+    EXPECT_LE((fa - expected).cwiseAbs().maxCoeff(), 1e-10 * expected.cwiseAbs().maxCoeff())
+        << when << ": contact force on a:\n" << fa << "\nkernel:\n" << expected;
+    // It pushes a away from b, along the push.
+    EXPECT_GT(fa.row(0).sum() * dir[0] + fa.row(1).sum() * dir[1], 0.0) << when;
+  };
+  // One joint of the way fully broken: both ways around V are cut.
+  J.damage[2 * way[way.size() / 2] + 1] = 1.0;
+  ASSERT_EQ(fdem::CommitDamage(fd, Z, false), 0);
+  EXPECT_EQ(J.n_broken, J.size() - (PetscInt)way.size() + 1);
+  expect_kernel_force("one joint of each way around V broken");
+  // The whole disc broken.
+  for (PetscInt j : way) J.damage[2 * j + 1] = 1.0;
+  ASSERT_EQ(fdem::CommitDamage(fd, Z, false), 0);
+  EXPECT_EQ(J.n_broken, J.size());
+  expect_kernel_force("every joint broken");
+  ASSERT_EQ(VecDestroy(&Z), 0);
   ASSERT_EQ(VecDestroy(&F), 0);
   ASSERT_EQ(VecDestroy(&U), 0);
   ASSERT_EQ(FDemDestroy(&fd), 0);
