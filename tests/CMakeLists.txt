@@ -13,7 +13,7 @@ foreach(src ${FDEM_UNIT_TESTS})
   target_compile_definitions(${name} PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              FDEM_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/unit-output")
   gtest_discover_tests(${name} TEST_PREFIX unit. DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "unit;${name}" TIMEOUT 300)
+                       PROPERTIES LABELS ${name} TIMEOUT 300)
 endforeach()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)

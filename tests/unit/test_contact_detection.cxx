@@ -251,37 +251,50 @@ TEST(ContactGrid, DeterministicAndFollowsActiveSet) {
   EXPECT_GT(a.pairs().size(), b.pairs().size());
 }
 
-// Memory and work stay O(N): cell entries bounded by 8N + 1024 even with a
-// box covering the whole domain; candidate count per triangle bounded for a
-// uniform soup as N grows 16-fold.
+// Memory and work stay O(N), measured, not taken from the build's own cap on
+// the cell entries: for a soup of constant density growing 16-fold the cell
+// entries and the candidate pairs per triangle stay within 25% and 50% of
+// their values at N = 2000 (measured: 4.16 -> 3.75 entries, 8.3 -> 10.6
+// pairs: fewer triangles lie near the soup's edges, where they have fewer
+// neighbours, as it grows). One triangle larger than the whole soup (200 and 2000 times the
+// median size) adds at most 10% to the memory of the same soup without it
+// (measured: it lowers it, 17072 -> 14433 and 13868 entries, by forcing
+// larger cells), and the candidates are still exactly the brute-force ones.
 TEST(ContactGrid, LinearMemory) {
-  double per_tri_small = 0.0;
-  for (int n : {2000, 32000}) {
+  double entries_small = 0.0, pairs_small = 0.0;
+  for (int n : {2000, 8000, 32000}) {
     const double domain = std::sqrt(static_cast<double>(n)) * 1.5;  // constant density
     Mesh m = random_soup(n, 10, domain);
     m.active.assign(n, 1);
     ContactGrid grid;
     grid.build(m.xy.data(), m.tri.data(), m.n_tri(), m.active.data(), 0.1);
-    EXPECT_LE(grid.n_cell_entries(), 8u * n + 1024u);
-    const double per_tri = static_cast<double>(grid.pairs().size()) / n;
-    if (per_tri_small == 0.0)
-      per_tri_small = per_tri;
-    else
-      EXPECT_LT(per_tri, 1.5 * per_tri_small);
+    const double entries = static_cast<double>(grid.n_cell_entries()) / n;
+    const double pairs = static_cast<double>(grid.pairs().size()) / n;
+    if (entries_small == 0.0) {
+      entries_small = entries;
+      pairs_small = pairs;
+      continue;
+    }
+    EXPECT_LT(entries, 1.25 * entries_small) << n << " triangles";
+    EXPECT_LT(pairs, 1.5 * pairs_small) << n << " triangles";
   }
-  // One giant triangle over a soup of small ones.
-  Mesh m = random_soup(3000, 11, 60.0);
-  for (int k = 0; k < 3; ++k) {
-    const double a = 2.0 * M_PI * k / 3.0;
-    m.xy.push_back(30.0 + 200.0 * std::cos(a));
-    m.xy.push_back(30.0 + 200.0 * std::sin(a));
-    m.tri.push_back(static_cast<int>(m.xy.size() / 2) - 1);
+  const Mesh soup = random_soup(3000, 11, 60.0);
+  ContactGrid plain;
+  plain.build(soup.xy.data(), soup.tri.data(), soup.n_tri(), soup.active.data(), 0.1);
+  for (double size : {200.0, 2000.0}) {
+    Mesh m = soup;
+    for (int k = 0; k < 3; ++k) {
+      const double a = 2.0 * M_PI * k / 3.0;
+      m.xy.push_back(30.0 + size * std::cos(a));
+      m.xy.push_back(30.0 + size * std::sin(a));
+      m.tri.push_back(static_cast<int>(m.xy.size() / 2) - 1);
+    }
+    m.active.push_back(1);
+    ContactGrid grid;
+    grid.build(m.xy.data(), m.tri.data(), m.n_tri(), m.active.data(), 0.1);
+    EXPECT_LE(static_cast<double>(grid.n_cell_entries()), 1.1 * static_cast<double>(plain.n_cell_entries())) << "giant of size " << size;
+    EXPECT_EQ(grid.pairs(), brute_force(m, 0.05));
   }
-  m.active.push_back(1);
-  ContactGrid grid;
-  grid.build(m.xy.data(), m.tri.data(), m.n_tri(), m.active.data(), 0.1);
-  EXPECT_LE(grid.n_cell_entries(), 8u * m.n_tri() + 1024u);
-  EXPECT_EQ(grid.pairs(), brute_force(m, 0.05));
 }
 
 // Degenerate input: nothing or one triangle, all inactive, zero buffer,

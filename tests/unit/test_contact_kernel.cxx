@@ -126,6 +126,27 @@ Tri flat_target() {
   return t;
 }
 
+// Gradients of the barycentric coordinates of a triangle (columns), from its
+// edges: grad lambda_k is the inward normal of the edge opposite node k over
+// twice the signed area.
+Tri barycentric_gradients(const Tri& x) {
+  const double a2 = (x(0, 1) - x(0, 0)) * (x(1, 2) - x(1, 0)) - (x(1, 1) - x(1, 0)) * (x(0, 2) - x(0, 0));
+  Tri g;
+  for (int k = 0; k < 3; ++k) {
+    const Vec2 e = x.col((k + 2) % 3) - x.col((k + 1) % 3);
+    g.col(k) = Vec2(-e.y(), e.x()) / a2;
+  }
+  return g;
+}
+
+// Barycentric coordinates of p in a triangle.
+Eigen::Vector3d barycentric(const Tri& x, const Vec2& p) {
+  const Tri g = barycentric_gradients(x);
+  Eigen::Vector3d l;
+  for (int k = 0; k < 3; ++k) l[k] = g.col(k).dot(p - x.col((k + 1) % 3));
+  return l;
+}
+
 }  // namespace
 
 // Sum of the six nodal forces vanishes: action and reaction act at the same
@@ -170,8 +191,8 @@ TEST(ContactKernel, ResultantMatchesAreaIntegral) {
     const ContactResult r = triangle_contact(c, t, 1.0);
     // grad phi of a triangle at p: 3 grad lambda_min(p).
     auto grad_phi = [](const Tri& tri, const Vec2& p, bool& inside) {
-      const Tri g = detail::bary_gradients(tri);
-      const auto l = detail::bary3(tri, g, p);
+      const Tri g = barycentric_gradients(tri);
+      const Eigen::Vector3d l = barycentric(tri, p);
       int k;
       inside = l.minCoeff(&k) > 0.0;
       return Vec2(3.0 * g.col(k));
@@ -190,7 +211,7 @@ TEST(ContactKernel, ResultantMatchesAreaIntegral) {
       const Vec2 gc = grad_phi(c, p, in_c), gt = grad_phi(t, p, in_t);
       if (in_t) sum += gc - gt;
     }
-    const double area_c = 0.5 * detail::twice_area(c);
+    const double area_c = 0.5 * std::abs((c(0, 1) - c(0, 0)) * (c(1, 2) - c(1, 0)) - (c(1, 1) - c(1, 0)) * (c(0, 2) - c(0, 0)));
     const Vec2 mc = sum * area_c / n;
     const Vec2 fc = r.force_c.rowwise().sum();
     // Integrand magnitude ~3*|grad lambda| ~ 5; sampling error ~ 5*area_c/sqrt(n).
@@ -246,12 +267,37 @@ TEST(ContactKernel, EnergyDerivativeRigidMotions) {
   }
 }
 
-// General (deforming) nodal perturbations. Finding:
+namespace {
+
+// General (deforming) nodal perturbations, against central differences of
+// the kernel's energy (-dE/dx, h = 1e-7):
 //  - triangle_contact_conservative equals -dE/dx in every coordinate
 //    (tolerance 1e-6 of the max force; observed at most 4e-9);
-//  - Munjiza's nodal forces differ from -dE/dx by exactly
-//    E_ct*grad(lambda^t_b) on target nodes and E_tc*grad(lambda^c_a) on
-//    contactor nodes (E_ct = Ep*int phi_t, E_tc = Ep*int phi_c over Omega).
+//  - Munjiza's nodal forces differ from -dE/dx by a field of the form
+//    E_tc grad(lambda^c_a) on the contactor's nodes and E_ct grad(lambda^t_b)
+//    on the target's (self-equilibrated: no force, no torque): the two
+//    coefficients, fitted to the difference, leave a residual below 1e-6 of
+//    the max force, and add up to the kernel's energy. That they are
+//    Ep int phi_c and Ep int phi_t over the overlap is checked against a
+//    Monte Carlo integral in EnergyMatchesAreaIntegral.
+struct Fit {
+  double e_tc, e_ct, residual;  // coefficients on c's and t's nodes, largest residual
+};
+
+Fit fit_nonconservative_part(const V12& x, const V12& diff) {
+  Tri c, t, dc, dt;
+  unpack(x, c, t);
+  unpack(diff, dc, dt);
+  const Tri gc = barycentric_gradients(c), gt = barycentric_gradients(t);
+  Fit f;
+  f.e_tc = (dc.array() * gc.array()).sum() / gc.squaredNorm();
+  f.e_ct = (dt.array() * gt.array()).sum() / gt.squaredNorm();
+  f.residual = std::max((dc - f.e_tc * gc).cwiseAbs().maxCoeff(), (dt - f.e_ct * gt).cwiseAbs().maxCoeff());
+  return f;
+}
+
+}  // namespace
+
 TEST(ContactKernel, EnergyDerivativeAllNodes) {
   const double h = 1e-7;
   for (const V12& x : random_overlaps(100, 16)) {
@@ -260,16 +306,67 @@ TEST(ContactKernel, EnergyDerivativeAllNodes) {
     const double fmax = max_abs(fcons);
     EXPECT_LE(max_abs(fcons - fd), 1e-6 * fmax);
 
+    const V12 diff = forces(x, 1.0, Form::munjiza) - fd;
+    EXPECT_GT(max_abs(diff), 1e-3 * fmax);  // really not the gradient
+    const Fit f = fit_nonconservative_part(x, diff);
+    EXPECT_LE(f.residual, 1e-6 * fmax);
+    // grad lambda ~ 1 for these unit-size triangles: the coefficients carry
+    // the finite-difference error of the force, 1e-6 fmax.
+    EXPECT_NEAR(f.e_tc + f.e_ct, eval(x, 1.0, Form::munjiza).energy, 1e-6 * fmax);
+  }
+}
+
+// The energy is Ep * int_Omega (phi_c + phi_t) dA (METHOD Sec. 5): against a
+// Monte Carlo estimate of each integral over c (400k samples, phi from the
+// sampled point's barycentric coordinates), to four times its sampling
+// error; the coefficients of the non-conservative part of Munjiza's force
+// (EnergyDerivativeAllNodes) are the two integrals separately. Flat face
+// contact, closed form: a unit face pushed by d into a face, contactor height
+// 1 and target height 2, phi grows as 3 y/height from each face: E = Ep d^2
+// (3/2 + 3/4), up to the O(d^3) corners.
+TEST(ContactKernel, EnergyMatchesAreaIntegral) {
+  std::mt19937 gen(25);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto phi = [](const Tri& tri, const Vec2& p) {  // 3 min lambda, < 0 outside
+    const Tri g = barycentric_gradients(tri);
+    double m = 1.0;
+    for (int k = 0; k < 3; ++k) m = std::min(m, g.col(k).dot(p - tri.col((k + 1) % 3)));
+    return 3.0 * m;
+  };
+  for (const V12& x : random_overlaps(5, 26)) {
     Tri c, t;
     unpack(x, c, t);
-    const Tri gc = detail::bary_gradients(c), gt = detail::bary_gradients(t);
-    const detail::Polygon omega = detail::intersect(c, t, gt);
-    const double e_ct = detail::potential_integral(omega, t, gt);
-    const double e_tc = detail::potential_integral(omega, c, gc);
-    const V12 predicted = pack(e_tc * gc, e_ct * gt);
-    const V12 diff = forces(x, 1.0, Form::munjiza) - fcons;
-    EXPECT_LE(max_abs(diff - predicted), 1e-12 * fmax);
-    EXPECT_GT(max_abs(diff), 1e-3 * fmax);  // really not the gradient
+    const int n = 400000;
+    double sum_c = 0.0, sum_t = 0.0, sq_c = 0.0, sq_t = 0.0;
+    for (int s = 0; s < n; ++s) {
+      double a = u(gen), b = u(gen);
+      if (a + b > 1.0) {
+        a = 1.0 - a;
+        b = 1.0 - b;
+      }
+      const Vec2 p = c.col(0) + a * (c.col(1) - c.col(0)) + b * (c.col(2) - c.col(0));
+      const double pt = phi(t, p);
+      if (pt <= 0.0) continue;
+      const double pc = phi(c, p);
+      sum_c += pc, sq_c += pc * pc;
+      sum_t += pt, sq_t += pt * pt;
+    }
+    const double area_c = 0.5 * std::abs((c(0, 1) - c(0, 0)) * (c(1, 2) - c(1, 0)) - (c(1, 1) - c(1, 0)) * (c(0, 2) - c(0, 0)));
+    const double mc_c = area_c * sum_c / n, mc_t = area_c * sum_t / n;
+    const double err_c = area_c * std::sqrt((sq_c / n - (sum_c / n) * (sum_c / n)) / n);
+    const double err_t = area_c * std::sqrt((sq_t / n - (sum_t / n) * (sum_t / n)) / n);
+    const double penalty = 3.0;
+    const ContactResult r = triangle_contact(c, t, penalty);
+    EXPECT_NEAR(r.energy, penalty * (mc_c + mc_t), 4.0 * penalty * (err_c + err_t));
+    const Fit f = fit_nonconservative_part(x, forces(x, penalty, Form::munjiza) - fd_force(x, penalty, 1e-7));
+    EXPECT_NEAR(f.e_tc, penalty * mc_c, 4.0 * penalty * err_c);
+    EXPECT_NEAR(f.e_ct, penalty * mc_t, 4.0 * penalty * err_t);
+  }
+  const Tri t = flat_target();
+  for (double d : {1e-4, 1e-3, 1e-2}) {
+    Tri c;
+    c << -0.5, 0.5, 0.0, -d, -d, 1.0 - d;  // base 1, height 1
+    EXPECT_NEAR(triangle_contact(c, t, 1.0).energy, d * d * (1.5 + 0.75), 10.0 * d * d * d);
   }
 }
 
@@ -520,8 +617,7 @@ TEST(ContactKernel, FrictionRandomConfigurations) {
     EXPECT_LE(std::abs(total_torque(c, t, r, Vec2::Zero())), 1e-11 * r0.normal_force);
     EXPECT_LE(r.friction_power, 0.0);
     // Interpolated relative velocity at the centroid, tangential part.
-    const auto lc = detail::bary3(c, detail::bary_gradients(c), r.centroid);
-    const auto lt = detail::bary3(t, detail::bary_gradients(t), r.centroid);
+    const Eigen::Vector3d lc = barycentric(c, r.centroid), lt = barycentric(t, r.centroid);
     EXPECT_GE(lc.minCoeff(), -1e-12);  // centroid of Omega lies in both
     EXPECT_GE(lt.minCoeff(), -1e-12);
     const Vec2 vrel = vc * lc - vt * lt;
