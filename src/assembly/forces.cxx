@@ -23,23 +23,24 @@ struct EnergyParts {
 void element_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restrict f, EnergyParts *acc)
 {
   const PetscInt  *uo = fd->elem_uoff.data(), *vo = fd->elem_voff.data(), *reg = fd->elem_region.data();
-  const PetscReal *X = fd->elem_Xref.data(), *Xinv = fd->elem_X0inv.data(), *V = fd->elem_volume.data();
+  const PetscReal *Xinv = fd->elem_X0inv.data(), *V = fd->elem_volume.data();
   const fdem::Region *regions = fd->regions.data();
   const PetscInt  *ej_all = fd->elem_edge_joint.data();
   const PetscReal *jf     = fd->joints.force.data();
   const PetscReal *cf     = fd->contact && fd->contact->enabled ? fd->contact->elem_force.data() : nullptr;
   PetscReal dp = 0, W = 0;
   for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
-    NodeMat<kDim> x, v, fe = NodeMat<kDim>::Zero();
+    // Displacements, not positions: the strain is formed from their differences (decision 19).
+    NodeMat<kDim> ue, v, fe = NodeMat<kDim>::Zero();
     for (int k = 0; k < nen; ++k) {
       const PetscInt a = nen * e + k;
       for (int d = 0; d < kDim; ++d) {
-        x(d, k) = X[kDim * a + d] + u[uo[a] + d];
-        v(d, k) = u[vo[a] + d];
+        ue(d, k) = u[uo[a] + d];
+        v(d, k)  = u[vo[a] + d];
       }
     }
     const Eigen::Map<const Mat<kDim>> X0inv(Xinv + kDim * kDim * e);
-    const kernels::ElementResult r = kernels::simplex_forces<kDim>(x, v, X0inv, V[e], regions[reg[e]].elastic, fe);
+    const kernels::ElementResult r = kernels::simplex_forces<kDim>(ue, v, X0inv, V[e], regions[reg[e]].elastic, fe);
     dp += r.damping_power;
     W += r.strain_energy;
     // Joint forces on this cell, edge by edge in the cell's canonical order, so
@@ -61,11 +62,15 @@ void element_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restr
   if (acc) { acc->elastic += W; acc->damping_power += dp; }
 }
 
-inline void gather_joint(const Joints &J, const PetscScalar *u, PetscInt j, kernels::Vec2 x[4])
+// Edge A and the two gaps of joint j: reference value plus a difference of
+// displacements (decision 19), so a mesh far from the origin sees the same gaps.
+inline void gather_joint(const Joints &J, const PetscScalar *u, PetscInt j, kernels::Vec2 &edge, kernels::Vec2 gap[2])
 {
   const PetscInt  *o = &J.uoff[4 * j];
-  const PetscReal *X = &J.Xref[8 * j];
-  for (int i = 0; i < 4; ++i) x[i] = kernels::Vec2(X[2 * i] + u[o[i]], X[2 * i + 1] + u[o[i] + 1]);
+  const PetscReal *R = &J.ref[6 * j];
+  edge   = kernels::Vec2(R[0] + (u[o[1]] - u[o[0]]), R[1] + (u[o[1] + 1] - u[o[0] + 1]));
+  gap[0] = kernels::Vec2(R[2] + (u[o[2]] - u[o[0]]), R[3] + (u[o[2] + 1] - u[o[0] + 1]));
+  gap[1] = kernels::Vec2(R[4] + (u[o[3]] - u[o[1]]), R[5] + (u[o[3] + 1] - u[o[1] + 1]));
 }
 
 // Joint loop: forces into the per-joint buffer (the element loop adds them to
@@ -84,9 +89,9 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
       for (int i = 0; i < 8; ++i) out[i] = 0;
       continue;
     }
-    kernels::Vec2 x[4], fj[4];
-    gather_joint(J, u, j, x);
-    const kernels::Joint2DResult r = kernels::joint_forces_2d<kEnergy>(x, J.area[j], D, regions[J.region[j]].cohesive, J.scales[j], fj);
+    kernels::Vec2 edge, gap[2], fj[4];
+    gather_joint(J, u, j, edge, gap);
+    const kernels::Joint2DResult r = kernels::joint_forces_2d<kEnergy>(edge, gap, J.area[j], D, regions[J.region[j]].cohesive, J.scales[j], fj);
     if constexpr (kEnergy) if (J.owned[j]) acc->joint_elastic += r.energy;
     J.trial[2 * j]     = r.damage[0];
     J.trial[2 * j + 1] = r.damage[1];
@@ -167,9 +172,9 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
     if (!m.fracture()) continue;
     PetscReal *D = &J.damage[2 * j];
     if (D[0] >= 1.0 && D[1] >= 1.0) continue;
-    kernels::Vec2 x[4], f[4];
-    gather_joint(J, u, j, x);
-    const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(x, J.area[j], D, m, J.scales[j], f);
+    kernels::Vec2 edge, gap[2], f[4];
+    gather_joint(J, u, j, edge, gap);
+    const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(edge, gap, J.area[j], D, m, J.scales[j], f);
     for (int i = 0; i < 2; ++i) {
       J.released[j] += kernels::joint_break_release(r, i, D[i], J.area[j], m, J.scales[j]);
       D[i] = std::max(D[i], r.damage[i]);

@@ -72,9 +72,11 @@ struct Joints {
   std::vector<PetscReal> force;      // forces on A0 A1 B0 B1 of the last evaluation, 8 per joint
   PetscInt n_broken = 0;             // joints with both points broken, kept by CommitDamage
   PetscInt n_broken_points = 0;      // joint points with D = 1 (the contact set changes with it)
-  // Hot-loop copies: local-vector offsets of the 4 nodes' displacements and their reference coordinates.
+  // Hot-loop copies: local-vector offsets of the 4 nodes' displacements and the
+  // reference kinematics the joint adds displacement differences to (decision 19):
+  // edge A (XA1 - XA0) and the gaps XB0 - XA0, XB1 - XA1 (zero for coincident nodes).
   std::vector<PetscInt>  uoff;       // 4 per joint
-  std::vector<PetscReal> Xref;       // 8 per joint
+  std::vector<PetscReal> ref;        // 6 per joint: edge A, gap 0, gap 1
   PetscInt size() const { return (PetscInt)region.size(); }
 };
 
@@ -121,7 +123,8 @@ struct _p_FDem {
   std::vector<PetscInt>  elem_region;
   std::vector<PetscInt>  elem_point; // DMPlex cell point
   std::vector<PetscReal> elem_key;   // reference centroid: partition-independent identity
-  // Hot-loop copies: local-vector offsets of each node's displacement and velocity, reference coordinates.
+  // Hot-loop copies: local-vector offsets of each node's displacement and velocity, reference
+  // coordinates (contact and output; the element forces take displacements only, decision 19).
   std::vector<PetscInt>  elem_uoff, elem_voff; // kDim+1 per element
   std::vector<PetscReal> elem_Xref;            // kDim*(kDim+1) per element
   std::vector<PetscInt>  elem_edge_joint;      // per edge k (nodes k, k+1): 2*joint + side (0 = A, 1 = B), or -1
@@ -179,6 +182,9 @@ PetscReal DefaultTimeStepFraction(FDem, const char **why);
 // the critical step, for the view and for the refusal of a too-large step.
 PetscErrorCode DescribeCourantEstimates(FDem, char text[], size_t len);
 PetscErrorCode AssembleForcesLocal(FDem, Vec Uloc, Vec Floc, PetscReal *damping_power);
+// Element, joint and contact forces of state U into the global F (no host force,
+// no gravity): FDemComputeForces adds the host's; the critical step probes these alone.
+PetscErrorCode ComputeInternalForces(FDem, Vec U, Vec F);
 PetscErrorCode CommitDamage(FDem, Vec U, bool local_positions_current);
 // Energy joint j has dissipated (J, for the model's thickness): both points' G(D)
 // (decision 4) plus the shear energy let go at their breaks (decision 16).

@@ -1,7 +1,11 @@
 // Pointwise kernel of the constant-strain simplex (METHOD.md Sec. 3).
 // Finite strain: F = X * X0^-1 with the columns of X0, X the initial and
-// current edge vectors from node 0. St. Venant-Kirchhoff law (objective, exact
-// zero force under rigid motion) plus optional viscous stress eta*d.
+// current edge vectors from node 0, formed as F = I + H, H = dU * X0^-1 with dU
+// the edge vectors of the nodal displacements (decision 19): no difference of
+// absolute positions, so the strain does not depend on where the mesh sits and
+// strains far below one floating-point step of the coordinates are resolved.
+// St. Venant-Kirchhoff law (objective, exact zero force under rigid motion)
+// plus optional viscous stress eta*d.
 // Free of PETSc and MPI: a unit test calls it directly.
 #pragma once
 #include <Eigen/Dense>
@@ -38,10 +42,11 @@ template <int D> inline Mat<D> edge_matrix(const NodeMat<D> &x)
   return E;
 }
 
-// Second Piola-Kirchhoff stress of St. Venant-Kirchhoff: S = lambda tr(E) I + 2 mu E.
-template <int D> inline Mat<D> svk_second_piola(const Mat<D> &F, const ElasticConstants &c, double *energy_density)
+// Second Piola-Kirchhoff stress of St. Venant-Kirchhoff: S = lambda tr(E) I + 2 mu E,
+// from the displacement gradient H = F - I: E = (H + H^T + H^T H)/2.
+template <int D> inline Mat<D> svk_second_piola(const Mat<D> &H, const ElasticConstants &c, double *energy_density)
 {
-  const Mat<D> E = 0.5 * (F.transpose() * F - Mat<D>::Identity());
+  const Mat<D> E = 0.5 * (H + H.transpose() + H.transpose() * H);
   const double trE = E.trace();
   if (energy_density) *energy_density = 0.5 * c.lambda * trE * trE + c.mu * E.squaredNorm();
   return c.lambda * trE * Mat<D>::Identity() + 2.0 * c.mu * E;
@@ -53,15 +58,17 @@ struct ElementResult {
 };
 
 // Nodal forces f_a = -V0 P grad0(N_a) (METHOD Sec. 3) for one simplex, added to f.
+// u, v: nodal displacements and velocities (one column per node).
 // X0inv: inverse of the initial edge matrix; V0: initial volume (area * thickness).
 // grad0 N_{k+1} is row k of X0inv, grad0 N_0 = -(sum of the others).
 template <int D>
-inline ElementResult simplex_forces(const NodeMat<D> &x, const NodeMat<D> &v, const Mat<D> &X0inv, double V0, const ElasticConstants &c, NodeMat<D> &f)
+inline ElementResult simplex_forces(const NodeMat<D> &u, const NodeMat<D> &v, const Mat<D> &X0inv, double V0, const ElasticConstants &c, NodeMat<D> &f)
 {
   ElementResult r;
-  const Mat<D> F = edge_matrix<D>(x) * X0inv;
+  const Mat<D> H = edge_matrix<D>(u) * X0inv;
+  const Mat<D> F = H + Mat<D>::Identity();
   double W = 0;
-  Mat<D> P = F * svk_second_piola<D>(F, c, &W);
+  Mat<D> P = F * svk_second_piola<D>(H, c, &W);
   r.strain_energy = V0 * W;
   if (c.viscosity > 0) {
     // sigma_v = eta d with d = sym(Fdot F^-1); P_v = J sigma_v F^-T.
@@ -79,11 +86,12 @@ inline ElementResult simplex_forces(const NodeMat<D> &x, const NodeMat<D> &v, co
   return r;
 }
 
-// Cauchy stress sigma = J^-1 P F^T of the elastic law (output only).
-template <int D> inline Mat<D> cauchy_stress(const NodeMat<D> &x, const Mat<D> &X0inv, const ElasticConstants &c)
+// Cauchy stress sigma = J^-1 P F^T of the elastic law (output only); u: nodal displacements.
+template <int D> inline Mat<D> cauchy_stress(const NodeMat<D> &u, const Mat<D> &X0inv, const ElasticConstants &c)
 {
-  const Mat<D> F = edge_matrix<D>(x) * X0inv;
-  const Mat<D> S = svk_second_piola<D>(F, c, nullptr);
+  const Mat<D> H = edge_matrix<D>(u) * X0inv;
+  const Mat<D> F = H + Mat<D>::Identity();
+  const Mat<D> S = svk_second_piola<D>(H, c, nullptr);
   return F * S * F.transpose() / F.determinant();
 }
 

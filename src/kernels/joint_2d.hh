@@ -22,33 +22,33 @@ struct Joint2DResult {
   double energy     = 0;      // recoverable energy of the joint
 };
 
-// Current joint frame: tangent t along edge A (A0 -> A1), normal n = t rotated by
+// Current joint frame: tangent t along edge A (A1 - A0), normal n = t rotated by
 // -90 degrees; returns 1/|A1 - A0| (needed for the rotation term of the forces).
-inline double joint_frame_2d(const Vec2 x[4], Vec2 &t, Vec2 &n)
+inline double joint_frame_2d(const Vec2 &edge, Vec2 &t, Vec2 &n)
 {
-  const Vec2   edge    = x[1] - x[0];
   const double inv_len = 1.0 / edge.norm();
   t                    = inv_len * edge;
   n                    = Vec2(t.y(), -t.x());
   return inv_len;
 }
 
-// x: current coordinates of A0, A1, B0, B1. A is the side for which A0->A1 runs
+// Kinematic input (decision 19): edge = A1 - A0 and gap[i] = Bi - Ai, each formed
+// as its reference value plus a difference of displacements, never as a
+// difference of absolute positions. A is the side for which A0->A1 runs
 // counter-clockwise around its cell, so its outward normal is t rotated by -90 degrees.
-// The forces on the four nodes are written to f (same node order).
+// The forces on the four nodes A0, A1, B0, B1 are written to f.
 template <bool kEnergy = true>
-inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const double committed[2], const CohesiveProperties &m,
-                                     const JointScales &j, Vec2 f[4])
+inline Joint2DResult joint_forces_2d(const Vec2 &edge, const Vec2 gap[2], double area_weight, const double committed[2],
+                                     const CohesiveProperties &m, const JointScales &j, Vec2 f[4])
 {
   Joint2DResult r;
   Vec2         t, n;
-  const double inv_len = joint_frame_2d(x, t, n);
+  const double inv_len = joint_frame_2d(edge, t, n);
   double       rotation_moment = 0; // sum_i w (tau_i delta_i - sigma_i s_i)
   Vec2         fp[2];               // traction force of each end point on side A
   for (int i = 0; i < 2; ++i) {
-    const Vec2 gap = x[2 + i] - x[i];
-    r.opening[i]   = gap.dot(n);
-    r.slip[i]      = gap.dot(t);
+    r.opening[i]   = gap[i].dot(n);
+    r.slip[i]      = gap[i].dot(t);
     const JointTraction tr = joint_traction<kEnergy>(r.opening[i], r.slip[i], committed[i], m, j);
     r.damage[i] = tr.damage;
     if constexpr (kEnergy) r.energy += area_weight * tr.energy;
@@ -66,6 +66,16 @@ inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const 
   f[2] = -fp[0];
   f[3] = -fp[1];
   return r;
+}
+
+// The same from the current coordinates x of A0, A1, B0, B1 (tests; the force
+// loops pass displacement-based edge and gaps).
+template <bool kEnergy = true>
+inline Joint2DResult joint_forces_2d(const Vec2 x[4], double area_weight, const double committed[2], const CohesiveProperties &m,
+                                     const JointScales &j, Vec2 f[4])
+{
+  const Vec2 gap[2] = {x[2] - x[0], x[3] - x[1]};
+  return joint_forces_2d<kEnergy>(Vec2(x[1] - x[0]), gap, area_weight, committed, m, j, f);
 }
 
 // Energy a joint point lets go when it breaks in this evaluation (committed < 1,

@@ -305,10 +305,16 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     for (int d = 0; d < kDim; ++d) fd->elem_Xref[kDim * i + d] = fd->node_X[kDim * n + d];
   }
   J.uoff.resize(J.nodes.size());
-  J.Xref.resize(kDim * J.nodes.size());
-  for (size_t i = 0; i < J.nodes.size(); ++i) {
-    J.uoff[i] = fd->node_u[J.nodes[i]];
-    for (int d = 0; d < kDim; ++d) J.Xref[kDim * i + d] = fd->node_X[kDim * J.nodes[i] + d];
+  for (size_t i = 0; i < J.nodes.size(); ++i) J.uoff[i] = fd->node_u[J.nodes[i]];
+  J.ref.resize(6 * J.size());
+  for (PetscInt j = 0; j < J.size(); ++j) {
+    const PetscReal *X[4];
+    for (int i = 0; i < 4; ++i) X[i] = &fd->node_X[kDim * J.nodes[4 * j + i]];
+    for (int d = 0; d < kDim; ++d) {
+      J.ref[6 * j + d]     = X[1][d] - X[0][d]; // edge A
+      J.ref[6 * j + 2 + d] = X[2][d] - X[0][d]; // gap at point 0
+      J.ref[6 * j + 4 + d] = X[3][d] - X[1][d]; // gap at point 1
+    }
   }
   J.force.assign(8 * J.size(), 0.0);
   PetscInt nj = 0;

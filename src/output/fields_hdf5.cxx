@@ -118,13 +118,11 @@ PetscErrorCode WriteFields(FDem fd, PetscInt step, PetscReal t, Vec U)
     for (int d = 0; d < kDim; ++d) b[d] = u[fd->node_v[node_of(i)] + d];
   }));
   PetscCall(write_vec(fd, "stress", fd->n_owned_cells, 3, [&](PetscInt e, PetscScalar *b) {
-    kernels::NodeMat<kDim> x;
-    for (int k = 0; k < nen; ++k) {
-      const PetscInt n = fd->elem_nodes[nen * e + k];
-      for (int d = 0; d < kDim; ++d) x(d, k) = fd->node_X[kDim * n + d] + u[fd->node_u[n] + d];
-    }
+    kernels::NodeMat<kDim> ue; // displacements: the kernel forms the strain from their differences
+    for (int k = 0; k < nen; ++k)
+      for (int d = 0; d < kDim; ++d) ue(d, k) = u[fd->node_u[fd->elem_nodes[nen * e + k]] + d];
     const Eigen::Map<const kernels::Mat<kDim>> inv(&fd->elem_X0inv[kDim * kDim * e]);
-    const kernels::Mat<kDim> s = kernels::cauchy_stress<kDim>(x, inv, fd->regions[fd->elem_region[e]].elastic);
+    const kernels::Mat<kDim> s = kernels::cauchy_stress<kDim>(ue, inv, fd->regions[fd->elem_region[e]].elastic);
     b[0] = s(0, 0); b[1] = s(1, 1); b[2] = s(0, 1);
   }));
   // Cell damage: the largest damage of the cell's joints (every joint of an

@@ -11,10 +11,11 @@
 namespace fdem {
 
 // Partition-independent pseudo-random start value of a dof, from the node's
-// reference position, so that every partition iterates on the same vector.
-static PetscReal start_value(const PetscReal *X, int component)
+// reference position relative to the mesh's bounding-box corner Xmin, so that
+// every partition iterates on the same vector and a translated mesh too (decision 19).
+static PetscReal start_value(const PetscReal *X, const PetscReal *Xmin, int component)
 {
-  double h = std::sin(12.9898 * X[0] * 1e3 + 78.233 * X[1] * 1e3 + 37.719 * component) * 43758.5453;
+  double h = std::sin(12.9898 * (X[0] - Xmin[0]) * 1e3 + 78.233 * (X[1] - Xmin[1]) * 1e3 + 37.719 * component) * 43758.5453;
   return (h - std::floor(h)) - 0.5;
 }
 
@@ -27,11 +28,16 @@ PetscErrorCode ComputeCriticalTimeStep(FDem fd, PetscInt max_iterations)
   PetscCall(VecDuplicate(X, &F));
   PetscCall(DMGetLocalVector(fd->dm, &Xl));
   // Start vector: displacement slots only, zero on constrained dofs.
+  PetscReal Xmin[kDim];
+  for (int d = 0; d < kDim; ++d) Xmin[d] = PETSC_MAX_REAL;
+  for (size_t n = 0; n < fd->node_u.size(); ++n)
+    for (int d = 0; d < kDim; ++d) Xmin[d] = std::min(Xmin[d], fd->node_X[kDim * n + d]);
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, Xmin, kDim, MPIU_REAL, MPIU_MIN, comm));
   PetscCall(VecZeroEntries(Xl));
   PetscScalar *xl;
   PetscCall(VecGetArray(Xl, &xl));
   for (size_t n = 0; n < fd->node_u.size(); ++n)
-    for (int d = 0; d < kDim; ++d) xl[fd->node_u[n] + d] = start_value(&fd->node_X[kDim * n], d);
+    for (int d = 0; d < kDim; ++d) xl[fd->node_u[n] + d] = start_value(&fd->node_X[kDim * n], Xmin, d);
   PetscCall(VecRestoreArray(Xl, &xl));
   PetscCall(DMLocalToGlobal(fd->dm, Xl, INSERT_VALUES, X));
   PetscCall(DMRestoreLocalVector(fd->dm, &Xl));
@@ -58,7 +64,7 @@ PetscErrorCode ComputeCriticalTimeStep(FDem fd, PetscInt max_iterations)
     PetscCall(VecNorm(X, NORM_INFINITY, &xmax));
     PetscCheck(xmax > 0, comm, PETSC_ERR_USER_INPUT, "Every degree of freedom is constrained: nothing can move");
     PetscCall(VecScale(X, amplitude / xmax));
-    PetscCall(FDemComputeForces(fd, 0.0, X, F)); // F = -K X for small X
+    PetscCall(ComputeInternalForces(fd, X, F)); // F = -K X for small X; no host force
     // Rayleigh quotient lambda = x.Kx / x.Mx and the next iterate M^-1 K x.
     PetscReal loc[2] = {0, 0}, glob[2];
     PetscCall(VecGetArray(X, &x));

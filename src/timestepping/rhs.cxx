@@ -25,11 +25,7 @@ static void pointwise_rhs(FDem fd, const PetscScalar *U, const PetscScalar *F, c
   *reaction_power = P;
 }
 
-} // namespace fdem
-
-using namespace fdem;
-
-PetscErrorCode FDemComputeForces(FDem fd, PetscReal t, Vec U, Vec F)
+PetscErrorCode ComputeInternalForces(FDem fd, Vec U, Vec F)
 {
   PetscFunctionBeginUser;
   if (fd->alias_local) PetscCall(AssembleForcesLocal(fd, U, F, &fd->last_damping_power));
@@ -39,6 +35,17 @@ PetscErrorCode FDemComputeForces(FDem fd, PetscReal t, Vec U, Vec F)
     PetscCall(VecZeroEntries(F));
     PetscCall(DMLocalToGlobal(fd->dm, fd->Floc, ADD_VALUES, F));
   }
+  PetscFunctionReturn(0);
+}
+
+} // namespace fdem
+
+using namespace fdem;
+
+PetscErrorCode FDemComputeForces(FDem fd, PetscReal t, Vec U, Vec F)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ComputeInternalForces(fd, U, F));
   PetscReal user_power = 0;
   if (fd->external_force) {
     // The host's forces, kept apart for their work W = integral f . v dt (the

@@ -64,7 +64,7 @@ ElasticConstants glass(bool plane_stress = true, double eta = 0.0) { return elas
 template <int D> NodeMat<D> forces(const Element<D> &e, const NodeMat<D> &x, const NodeMat<D> &v, const ElasticConstants &c, ElementResult *res = nullptr)
 {
   NodeMat<D> f = NodeMat<D>::Zero();
-  const ElementResult r = simplex_forces<D>(x, v, e.X0inv, e.V0, c, f);
+  const ElementResult r = simplex_forces<D>(x - e.X, v, e.X0inv, e.V0, c, f); // the kernel takes displacements
   if (res) *res = r;
   return f;
 }
@@ -113,7 +113,7 @@ PatchResult run_patch(const Patch &p, const M2 &A, const Eigen::Vector2d &b, con
       r.f[t[k]] += f.col(k);
       r.fscale = std::max(r.fscale, f.col(k).norm());
     }
-    r.sigma.push_back(cauchy_stress<2>(x, e.X0inv, c));
+    r.sigma.push_back(cauchy_stress<2>(x - X, e.X0inv, c));
   }
   return r;
 }
@@ -222,7 +222,7 @@ TEST(ElasticRigidMotion, RotatedAndTranslatedElementHasNoForceNorEnergy)
     EXPECT_LT(f.cwiseAbs().maxCoeff(), 1e-12 * kE * e.V0 / L) << "th=" << th;
     // Energy is quadratic in that round-off strain: E V0 eps^2.
     EXPECT_LT(res.strain_energy, 1e-24 * kE * e.V0) << "th=" << th;
-    EXPECT_LT(cauchy_stress<2>(x, e.X0inv, c).norm(), 1e-12 * kE);
+    EXPECT_LT(cauchy_stress<2>(x - e.X, e.X0inv, c).norm(), 1e-12 * kE);
   }
 }
 
@@ -243,7 +243,7 @@ TEST(ElasticRigidMotion, RotatedTetrahedronHasNoForce)
   const ElasticConstants c = elastic_constants(kE, kNu, false, 0.0);
   const Mat<3> R = Eigen::AngleAxisd(1.1, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
   NodeMat<3> f   = NodeMat<3>::Zero();
-  const ElementResult res = simplex_forces<3>(affine<3>(X, R, Eigen::Vector3d(1, 2, 3)), NodeMat<3>::Zero(), e.X0inv, e.V0, c, f);
+  const ElementResult res = simplex_forces<3>(affine<3>(X, R, Eigen::Vector3d(1, 2, 3)) - X, NodeMat<3>::Zero(), e.X0inv, e.V0, c, f);
   EXPECT_LT(f.cwiseAbs().maxCoeff(), 1e-12 * kE * e.V0); // as in 2D, element size ~1 m
   EXPECT_LT(res.strain_energy, 1e-24 * kE * e.V0);
 }
@@ -301,15 +301,15 @@ TEST(ElasticEnergy, ForcesAreMinusTheEnergyGradientIn3D)
   x(2, 2) -= 0.03;
   x(1, 3) += 0.05;
   NodeMat<3> f = NodeMat<3>::Zero();
-  simplex_forces<3>(x, NodeMat<3>::Zero(), e.X0inv, e.V0, c, f);
+  simplex_forces<3>(x - X, NodeMat<3>::Zero(), e.X0inv, e.V0, c, f);
   const double h = 1e-5;
   for (int a = 0; a < 4; ++a)
     for (int d = 0; d < 3; ++d) {
       NodeMat<3> xp = x, xm = x, g = NodeMat<3>::Zero();
       xp(d, a) += h;
       xm(d, a) -= h;
-      const double wp = simplex_forces<3>(xp, NodeMat<3>::Zero(), e.X0inv, e.V0, c, g).strain_energy;
-      const double wm = simplex_forces<3>(xm, NodeMat<3>::Zero(), e.X0inv, e.V0, c, g).strain_energy;
+      const double wp = simplex_forces<3>(xp - X, NodeMat<3>::Zero(), e.X0inv, e.V0, c, g).strain_energy;
+      const double wm = simplex_forces<3>(xm - X, NodeMat<3>::Zero(), e.X0inv, e.V0, c, g).strain_energy;
       EXPECT_NEAR(f(d, a), -(wp - wm) / (2 * h), 1e-8 * f.cwiseAbs().maxCoeff()); // as in 2D
     }
 }
@@ -383,4 +383,36 @@ TEST(ElasticViscosity, StretchingVelocityDampingPowerClosedForm)
   for (int k = 0; k < 2; ++k) fv.col(k + 1) = -V * eta * G * Xinv.row(k).transpose();
   fv.col(0) = -(fv.col(1) + fv.col(2));
   EXPECT_LT((f1 - f0 - fv).cwiseAbs().maxCoeff(), 1e-10 * fv.cwiseAbs().maxCoeff() + 16 * eps * f0.cwiseAbs().maxCoeff());
+}
+
+// ---------------------------------------------------------------- far from the origin (decision 19)
+
+TEST(ElasticTranslation, TinyStrainIsResolvedFarFromTheOrigin)
+{
+  // A 0.5 mm triangle 1000 m from the origin, stretched by eps = 1e-13 along x:
+  // the nodes move by ~5e-17 m, far below one floating-point step of their
+  // coordinates (1.1e-13 m), so positions cannot carry the strain; the kernel
+  // takes displacements, whose differences do. Linear elasticity (strain
+  // 1e-13, quadratic terms 1e-26) gives sigma_xx = (lambda + 2 mu) eps,
+  // sigma_yy = lambda eps, and nodal forces f_a = -V0 sigma grad N_a.
+  N2 X;
+  X << 0.0, 0.5e-3, 0.1e-3, //
+      0.0, 0.05e-3, 0.45e-3;
+  const N2 Xfar            = (X.array() + 1000.0).matrix();
+  const Element<2> e       = make_element<2>(Xfar);
+  const ElasticConstants c = glass();
+  const double strain      = 1e-13;
+  M2 G;
+  G << strain, 0, 0, 0;
+  const N2 u = G * (Xfar.colwise() - Xfar.col(0)); // displacement of the uniform strain, zero at node 0
+  N2 f       = N2::Zero();
+  simplex_forces<2>(u, N2::Zero(), e.X0inv, e.V0, c, f);
+  M2 sigma;
+  sigma << (c.lambda + 2 * c.mu) * strain, 0, 0, c.lambda * strain;
+  // grad N_{k+1} = row k of X0inv. X0inv of a mesh 1000 m out carries a relative
+  // error ~ eps * 1000 m / 0.5 mm ~ 5e-10 (the edge vectors' round-off): allow 1e-8.
+  N2 fexact = N2::Zero();
+  for (int k = 0; k < 2; ++k) fexact.col(k + 1) = -e.V0 * sigma * e.X0inv.row(k).transpose();
+  fexact.col(0) = -(fexact.col(1) + fexact.col(2));
+  EXPECT_LT((f - fexact).cwiseAbs().maxCoeff(), 1e-8 * fexact.cwiseAbs().maxCoeff());
 }
