@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -51,6 +53,33 @@ PetscErrorCode push(FDem, PetscReal, Vec U, Vec F, void *ctx)
   PetscFunctionReturn(0);
 }
 
+// Triangles (gmsh element type 2) in the $Elements section of an ASCII MSH 2.2
+// file, read line by line: a count made without gmsh or DMPlex.
+long count_msh_triangles(const std::string &path)
+{
+  std::ifstream in(path);
+  std::string   line;
+  while (std::getline(in, line) && line.rfind("$Elements", 0) != 0) {}
+  long n = 0, count = 0;
+  if (!(in >> n)) return -1;
+  std::getline(in, line);
+  for (long i = 0; i < n && std::getline(in, line); ++i) {
+    std::istringstream row(line);
+    long id, type;
+    row >> id >> type;
+    count += type == 2;
+  }
+  return count;
+}
+
+// A host force of 1 N on every displacement dof (the velocity slots are ignored).
+PetscErrorCode one_newton(FDem, PetscReal, Vec, Vec F, void *)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecSet(F, 1.0));
+  PetscFunctionReturn(0);
+}
+
 } // namespace
 
 // Constant acceleration is integrated exactly by central differences:
@@ -70,7 +99,9 @@ TEST(LibraryAPI, PrefixOwnTSAndExternalForce)
   ASSERT_EQ(FDemSetUp(fd), 0);
   PetscInt ncells, njoints;
   ASSERT_EQ(FDemGetNumElements(fd, &ncells, &njoints), 0);
-  EXPECT_EQ(ncells, 1696);
+  // Every triangle gmsh wrote (the .geo is meshed into the output directory) is an element.
+  EXPECT_EQ(ncells, count_msh_triangles("/tmp/fdem-unit-api/mesh.msh"));
+  EXPECT_GT(ncells, 0);
   ASSERT_EQ(FDemCreateState(fd, &U), 0);
   // At the reference state every force vanishes exactly (no strain, no opening).
   ASSERT_EQ(VecDuplicate(U, &F), 0);
@@ -142,4 +173,34 @@ TEST(LibraryAPI, MeshFromCallersDM)
   EXPECT_EQ(dta, dtb); // same mesh, same canonical node order: bit-identical
   ASSERT_EQ(FDemDestroy(&fa), 0);
   ASSERT_EQ(FDemDestroy(&fb), 0);
+}
+
+// The critical step is a property of the model's stiffness and mass: a host
+// force set before FDemSetUp (1 N on every dof, against probing forces of
+// ~1e-19 m times the joint stiffness) must not enter its power iteration.
+// The bar of examples/bar-spall (breakable joints at 1000 E).
+TEST(LibraryAPI, HostForceDoesNotChangeTheCriticalStep)
+{
+  FDem      fd[2];
+  PetscReal dt[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string P = i ? "-hfb_fdem_" : "-hfa_fdem_";
+    set((P + "mesh").c_str(), kSource + "/examples/bar-spall/bar-spall.geo");
+    set((P + "output_dir").c_str(), "/tmp/fdem-unit-api");
+    set((P + "write_fields").c_str(), "0");
+    set((P + "progress_interval").c_str(), "0");
+    for (auto kv : {std::pair<const char *, const char *>{"density", "2500"}, {"youngs_modulus", "70e9"}, {"poisson_ratio", "0.2"},
+                    {"tensile_strength", "30e6"}, {"fracture_energy", "4"}, {"joint_penalty", "7e13"}})
+      set((P + "bar_" + kv.first).c_str(), kv.second);
+    ASSERT_EQ(FDemCreate(PETSC_COMM_WORLD, &fd[i]), 0);
+    ASSERT_EQ(FDemSetOptionsPrefix(fd[i], i ? "hfb_" : "hfa_"), 0);
+    ASSERT_EQ(FDemSetFromOptions(fd[i]), 0);
+    if (i) ASSERT_EQ(FDemSetExternalForce(fd[i], one_newton, nullptr), 0);
+    ASSERT_EQ(FDemSetUp(fd[i]), 0);
+    ASSERT_EQ(FDemGetCriticalTimeStep(fd[i], &dt[i]), 0);
+  }
+  // Same mesh, same options, same internal forces: the same iteration, bit for bit.
+  EXPECT_GT(dt[0], 0.0);
+  EXPECT_EQ(dt[0], dt[1]);
+  for (int i = 0; i < 2; ++i) ASSERT_EQ(FDemDestroy(&fd[i]), 0);
 }
