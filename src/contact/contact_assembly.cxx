@@ -5,6 +5,7 @@
 // candidate pair touching an owned element gets Munjiza's potential force.
 #include "contact/contact_assembly.hh"
 #include "contact/contact_kernel.hh"
+#include "contact/stability_bound.hh"
 
 #include <algorithm>
 #include <numeric>
@@ -270,21 +271,31 @@ PetscErrorCode ContactSetUp(FDem fd)
     PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &med, 1, MPIU_REAL, MPIU_MAX, comm));
     C.buffer = 0.2 * med;
   }
-  // Stiffness of a contact against the lightest node of an element that can
-  // touch: a face pushed into a face takes F = 4.5 Ep d per unit thickness
-  // (flat-face closed form of the kernel), against two nodal masses.
+  // Contact term of the stability estimate (decision 14): the bound of
+  // contact/stability_bound.hh, valid for any triangle shape, through every
+  // node of an element that can touch (a free or joint edge), against the
+  // flattest such element anywhere (its smallest altitude, hmin_any).
   Vec                ml;
   const PetscScalar *m;
   PetscCall(DMGetLocalVector(fd->dm, &ml));
   PetscCall(DMGlobalToLocal(fd->dm, fd->mass, INSERT_VALUES, ml));
   PetscCall(VecGetArrayRead(ml, &m));
-  PetscReal w2 = 0, Epmax = *std::max_element(C.pair_penalty.begin(), C.pair_penalty.end());
+  const PetscReal Epmax = *std::max_element(C.pair_penalty.begin(), C.pair_penalty.end());
+  std::vector<PetscReal> lmax(fd->n_owned_cells, 0.0), hmin(fd->n_owned_cells, 0.0);
+  PetscReal              w2 = 0, hmin_any = PETSC_MAX_REAL;
   for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
     bool free_edge = false;
     for (int k = 0; k < nen; ++k) free_edge = free_edge || fd->elem_edge_free[nen * e + k] || fd->elem_edge_joint[nen * e + k] >= 0;
     if (!free_edge) continue;
-    for (int k = 0; k < nen; ++k) w2 = std::max(w2, 2 * 4.5 * Epmax * fd->thickness / m[fd->elem_uoff[nen * e + k]]);
+    const Eigen::Map<const contact::Tri> X(&fd->elem_Xref[kDim * nen * e]);
+    contact::triangle_extent(X, &lmax[e], &hmin[e]);
+    hmin_any = std::min(hmin_any, hmin[e]);
   }
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &hmin_any, 1, MPIU_REAL, MPIU_MIN, comm));
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
+    if (hmin[e] > 0)
+      for (int k = 0; k < nen; ++k)
+        w2 = std::max(w2, contact::contact_omega2_bound(Epmax * fd->thickness, lmax[e], hmin[e], hmin_any, m[fd->elem_uoff[nen * e + k]]));
   PetscCall(VecRestoreArrayRead(ml, &m));
   PetscCall(DMRestoreLocalVector(fd->dm, &ml));
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &w2, 1, MPIU_REAL, MPIU_MAX, comm));
