@@ -108,11 +108,12 @@ TEST(LibraryAPI, PrefixOwnTSAndExternalForce)
   ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
   PetscReal fnorm;
   ASSERT_EQ(VecNorm(F, NORM_INFINITY, &fnorm), 0);
-  // Only the round-off of F = X X0^-1 - I (~1e-16) times E and the element size.
-  EXPECT_LT(fnorm, 1e-13 * 200e9 * 1e-3);
+  // The strain is formed from displacement differences (decision 19): zero
+  // displacement is zero strain, with no round-off of X X0^-1 - I left.
+  EXPECT_EQ(fnorm, 0.0);
   Push p;
   ASSERT_EQ(FDemGetLumpedMass(fd, &p.mass), 0);
-  p.a[0] = 3e3; // large against the round-off self-forces above: nodal push m a >= 1 N
+  p.a[0] = 3e3; // nodal push m a >= 1 N
   p.a[1] = -2e3;
   ASSERT_EQ(FDemSetExternalForce(fd, push, &p), 0);
   ASSERT_EQ(TSCreate(PETSC_COMM_WORLD, &ts), 0);
@@ -125,8 +126,8 @@ TEST(LibraryAPI, PrefixOwnTSAndExternalForce)
   PetscReal t, disp[2], vel[2];
   ASSERT_EQ(TSGetTime(ts, &t), 0);
   ASSERT_EQ(FDemGetProbe(fd, "P", U, disp, vel), 0);
-  // The round-off self-forces of the reference state (< 1e-8 N, see fnorm)
-  // against pushes of >= 1 N perturb the motion by < 1e-7 of it.
+  // Every node gets the same acceleration up to the round-off of (m a)/m, so the
+  // only strain is that round-off (~eps u / h): it perturbs the motion by far less than 1e-7 of it.
   for (int d = 0; d < 2; ++d) {
     EXPECT_NEAR(disp[d], 0.5 * p.a[d] * t * t, 1e-7 * std::abs(0.5 * p.a[d] * t * t));
     EXPECT_NEAR(vel[d], p.a[d] * t, 1e-7 * std::abs(p.a[d] * t));
