@@ -10,6 +10,7 @@
      TSCreate(comm, &ts);
      FDemSetUpTS(fd, ts);             // RHS, default scheme, post-step, monitor
      TSSetFromOptions(ts);
+     FDemCheckTS(fd, ts);             // explicit scheme, a valid step and end, no unused option
      FDemCreateState(fd, &U);         // initial displacement and velocity
      TSSolve(ts, U);
      FDemDestroy(&fd);
@@ -53,6 +54,14 @@ PETSC_EXTERN PetscErrorCode FDemViewFromOptions(FDem, PetscObject, const char[])
 #define TSFDEMCD "fdemcd"
 PETSC_EXTERN PetscErrorCode FDemSetUpTS(FDem, TS);
 PETSC_EXTERN PetscErrorCode FDemPostStep(TS);
+/* After the caller's TSSetFromOptions, before TSSolve: refuses a TS this model cannot run
+   (an implicit type, a step that is not finite and positive, a negative or missing end,
+   a field output interval below the step) and, unless -fdem_allow_unused_options, any
+   option given that nothing has read (a misspelling), with a sentence naming the option. */
+PETSC_EXTERN PetscErrorCode FDemCheckTS(FDem, TS);
+/* An error handler (PetscPushErrorHandler) that names the option whose value is not a
+   number, then prints PETSc's traceback; FDem uses it while it reads its options. */
+PETSC_EXTERN PetscErrorCode FDemOptionErrorHandler(MPI_Comm, int, const char *, const char *, PetscErrorCode, PetscErrorType, const char *, void *);
 PETSC_EXTERN PetscErrorCode FDemCreateState(FDem, Vec *);
 PETSC_EXTERN PetscErrorCode FDemComputeRHS(FDem, PetscReal t, Vec U, Vec F);
 PETSC_EXTERN PetscErrorCode FDemComputeForces(FDem, PetscReal t, Vec U, Vec F);

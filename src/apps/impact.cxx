@@ -13,8 +13,6 @@ int main(int argc, char **argv)
   TS        ts;
   Vec       U;
   PetscBool help;
-  PetscReal tmax;
-  PetscInt  maxsteps;
 
   PetscCall(PetscInitialize(&argc, &argv, nullptr, usage));
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
@@ -35,10 +33,10 @@ int main(int argc, char **argv)
   PetscCall(FDemView(fd, PETSC_VIEWER_STDOUT_WORLD));
   PetscCall(TSCreate(PETSC_COMM_WORLD, &ts));
   PetscCall(FDemSetUpTS(fd, ts));
+  PetscCall(PetscPushErrorHandler(FDemOptionErrorHandler, nullptr)); // "-ts_dt abc" names its option
   PetscCall(TSSetFromOptions(ts));
-  PetscCall(TSGetMaxTime(ts, &tmax));
-  PetscCall(TSGetMaxSteps(ts, &maxsteps));
-  PetscCheck(tmax < PETSC_MAX_REAL || maxsteps < PETSC_MAX_INT, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "Give the end of the run: -ts_max_time <s> or -ts_max_steps <n>");
+  PetscCall(PetscPopErrorHandler());
+  PetscCall(FDemCheckTS(fd, ts)); // explicit type, step, end of the run, no misspelt option: refused before anything is written
   PetscCall(FDemCreateState(fd, &U));
   PetscCall(TSSolve(ts, U));
   PetscCall(FDemWriteSummary(fd, ts));

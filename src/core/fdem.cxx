@@ -2,7 +2,11 @@
 #include "contact/contact_assembly.hh"
 #include "core/fdem_impl.hh"
 
+#include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <sstream>
 
 PetscClassId FDEM_CLASSID = 0;
 
@@ -132,6 +136,75 @@ PetscErrorCode FDemGetDM(FDem fd, DM *dm)
   PetscFunctionReturn(0);
 }
 
+namespace fdem {
+
+PetscErrorCode CheckRealOption(MPI_Comm comm, const char opt[], PetscReal value, bool in_range, const char range[])
+{
+  PetscFunctionBeginUser;
+  char given[32];
+  snprintf(given, sizeof given, "%g", (double)value); // as the user wrote it: "inf", "nan", "0" (PETSc's %g prints "inf.")
+  PetscCheck(std::isfinite((double)value) && in_range, comm, PETSC_ERR_USER_INPUT, "%s %s is not a valid value: it must be %s", opt, given, range);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OptionsRealVector(PetscOptionItems *PetscOptionsObject, const char opt[], const char text[], const char man[], PetscReal values[], PetscInt count,
+                                 const char *components, PetscBool *set)
+{
+  PetscReal given[16];
+  PetscInt  n = count;
+  PetscBool flg;
+  MPI_Comm  comm = PetscOptionsObject->comm;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsRealArray(opt, text, man, values, &n, &flg)); // registers the option for -help with its default
+  if (set) *set = flg;
+  if (!flg) PetscFunctionReturn(0);
+  // PETSc reads at most `count` values and ignores the rest: count them with a larger buffer.
+  n = 16;
+  PetscCall(PetscOptionsGetRealArray(PetscOptionsObject->options, PetscOptionsObject->prefix, opt, given, &n, nullptr));
+  PetscCheck(n == count, comm, PETSC_ERR_USER_INPUT, "%s has %" PetscInt_FMT " component(s): give exactly %" PetscInt_FMT " (%s)", opt, n, count, components);
+  for (PetscInt i = 0; i < count; ++i)
+    PetscCheck(std::isfinite((double)given[i]), comm, PETSC_ERR_USER_INPUT, "%s: component %" PetscInt_FMT " is %s, not a finite number", opt, i + 1,
+               std::isnan((double)given[i]) ? "nan" : "infinite");
+  PetscFunctionReturn(0);
+}
+
+} // namespace fdem
+
+// PETSc's "Input string abc has no numeric value" names no option: find the
+// options holding that value and say which (the rest is PETSc's traceback).
+PetscErrorCode FDemOptionErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
+{
+  std::string text = mess ? mess : "";
+  const char *kinds[][2] = {{"Input string ", " has no numeric value"}, {"Input string ", " has no integer value"}, {"Unknown logical value: ", ""}};
+  for (int i = 0; i < 3; ++i) {
+    const char *const *k = kinds[i];
+    const size_t a = text.find(k[0]), b = k[1][0] ? text.find(k[1]) : text.size();
+    if (p != PETSC_ERROR_INITIAL || a != 0 || b == std::string::npos || b <= strlen(k[0])) continue;
+    const std::string bad = text.substr(strlen(k[0]), b - strlen(k[0]));
+    char *all = nullptr;
+    if (PetscOptionsGetAll(nullptr, &all) || !all) break;
+    // "-name value -name value ...": an option whose value (or a comma-separated component of it) is the bad string
+    std::istringstream is(all);
+    std::string tok, name, found;
+    while (is >> tok) {
+      if (tok[0] == '-' && !std::isdigit((unsigned char)tok[1]) && tok[1] != '.') {
+        name = tok;
+        continue;
+      }
+      std::istringstream parts(tok);
+      std::string part;
+      bool hit = false;
+      while (std::getline(parts, part, ',')) hit = hit || part == bad;
+      if (hit && !name.empty()) found += (found.empty() ? "" : ", ") + name + " " + tok;
+    }
+    PetscFree(all);
+    if (found.empty()) break;
+    text = "Option " + found + ": '" + bad + "' is not " + (i == 0 ? "a number" : i == 1 ? "an integer" : "true or false (or 1, 0, yes, no)");
+    break;
+  }
+  return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, text.empty() && !mess ? nullptr : text.c_str(), ctx);
+}
+
 PetscErrorCode FDemSetFromOptions(FDem fd)
 {
   PetscBool set;
@@ -141,10 +214,13 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
 
   PetscFunctionBeginUser;
   PetscValidHeaderSpecific(fd, FDEM_CLASSID, 1);
+  PetscCall(PetscPushErrorHandler(FDemOptionErrorHandler, nullptr));
   PetscObjectOptionsBegin((PetscObject)fd);
   PetscCall(PetscOptionsString("-fdem_mesh", "Mesh: gmsh .geo (meshed at set-up) or .msh file", "FDemSetMeshFile", fd->mesh_file, fd->mesh_file, sizeof fd->mesh_file, nullptr));
   PetscCall(PetscOptionsReal("-fdem_mesh_size_factor", "Scale every mesh size of a .geo (gmsh Mesh.MeshSizeFactor) (-)", "FDemSetUp", fd->mesh_size_factor, &fd->mesh_size_factor, nullptr));
+  PetscCall(CheckRealOption(comm, "-fdem_mesh_size_factor", fd->mesh_size_factor, fd->mesh_size_factor > 0, "positive"));
   PetscCall(PetscOptionsReal("-fdem_mesh_size_max", "Largest element size of a .geo, 0: as the file says (m)", "FDemSetUp", fd->mesh_size_max, &fd->mesh_size_max, nullptr));
+  PetscCall(CheckRealOption(comm, "-fdem_mesh_size_max", fd->mesh_size_max, fd->mesh_size_max >= 0, ">= 0 (m; 0: as the file says)"));
   {
     char    *kv[32];
     PetscInt nkv = 32;
@@ -157,32 +233,44 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
       }
     }
   }
-  PetscCheck(fd->mesh_size_factor > 0 && fd->mesh_size_max >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_mesh_size_factor must be > 0 and -fdem_mesh_size_max >= 0");
   PetscCall(PetscOptionsBool("-fdem_plane_strain", "2D plane strain instead of plane stress", "FDemSetUp", fd->plane_strain, &fd->plane_strain, nullptr));
   PetscCall(PetscOptionsReal("-fdem_thickness", "Out-of-plane thickness t of the 2D model (m)", "FDemSetUp", fd->thickness, &fd->thickness, nullptr));
-  PetscCheck(fd->thickness > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_thickness %g must be positive (m)", (double)fd->thickness);
-  PetscInt ng = kDim;
-  PetscCall(PetscOptionsRealArray("-fdem_gravity", "Gravity acceleration gx,gy (m/s^2)", "FDemSetUp", fd->gravity, &ng, nullptr));
+  PetscCall(CheckRealOption(comm, "-fdem_thickness", fd->thickness, fd->thickness > 0, "positive (m)"));
+  PetscCall(OptionsRealVector(PetscOptionsObject, "-fdem_gravity", "Gravity acceleration gx,gy (m/s^2)", "FDemSetUp", fd->gravity, kDim, "gx,gy in m/s^2", nullptr));
   PetscCall(PetscOptionsReal("-fdem_softening_a", "Default softening curve a of z(D) for every region (-)", "FDemSetUp", fd->softening.a, &fd->softening.a, nullptr));
   PetscCall(PetscOptionsReal("-fdem_softening_b", "Default softening curve b of z(D) (-)", "FDemSetUp", fd->softening.b, &fd->softening.b, nullptr));
   PetscCall(PetscOptionsReal("-fdem_softening_c", "Default softening curve c of z(D) (-)", "FDemSetUp", fd->softening.c, &fd->softening.c, nullptr));
+  PetscCall(CheckRealOption(comm, "-fdem_softening_a", fd->softening.a, true, "a finite number"));
+  PetscCall(CheckRealOption(comm, "-fdem_softening_b", fd->softening.b, true, "a finite number"));
+  PetscCall(CheckRealOption(comm, "-fdem_softening_c", fd->softening.c, true, "a finite number"));
   PetscCall(PetscOptionsBool("-fdem_allow_unstable_dt", "Run even if -ts_dt exceeds the estimated critical time step (warns instead)", "FDemSetUpTS", fd->allow_unstable_dt, &fd->allow_unstable_dt, nullptr));
+  PetscCall(PetscOptionsBool("-fdem_allow_unused_options", "Run even if an option given is read by nothing (a misspelling): warn instead of stopping at the start", "FDemCheckTS",
+                             fd->allow_unused_options, &fd->allow_unused_options, nullptr));
   PetscCall(PetscOptionsInt("-fdem_critical_dt_iterations", "Most power iterations for the critical time step", "FDemSetUp", fd->critical_dt_max_iterations, &fd->critical_dt_max_iterations, nullptr));
+  PetscCheck(fd->critical_dt_max_iterations >= 1, comm, PETSC_ERR_USER_INPUT, "-fdem_critical_dt_iterations %" PetscInt_FMT " is not a valid value: the critical time step needs at least 1 power iteration (default 500)",
+             fd->critical_dt_max_iterations);
   PetscCall(PetscOptionsReal("-fdem_dt_fraction", "Time step as a fraction of the estimated critical step, when -ts_dt is not given; 0 (default): 0.45 if joints can break, else 0.9 (-)",
                              "FDemSetUpTS", fd->dt_fraction, &fd->dt_fraction, &set));
-  PetscCheck(!set || fd->dt_fraction > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_dt_fraction %g must be positive", (double)fd->dt_fraction);
+  if (set) PetscCall(CheckRealOption(comm, "-fdem_dt_fraction", fd->dt_fraction, fd->dt_fraction > 0, "positive"));
   PetscCall(PetscOptionsString("-fdem_output_dir", "Directory for history.csv, probes.csv, fields.h5/.xdmf", "FDemSetUp", fd->output_dir, fd->output_dir, sizeof fd->output_dir, nullptr));
   PetscCall(PetscOptionsInt("-fdem_history_interval", "Steps between rows of history.csv and probes.csv", "FDemSetUpTS", fd->history_interval, &fd->history_interval, nullptr));
+  PetscCheck(fd->history_interval > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_history_interval %" PetscInt_FMT " is not a valid value: it must be a positive number of steps", fd->history_interval);
   PetscCall(PetscOptionsInt("-fdem_progress_interval", "Steps between progress lines (0: none)", "FDemSetUpTS", fd->progress_interval, &fd->progress_interval, nullptr));
-  PetscCall(PetscOptionsReal("-fdem_energy_tolerance", "Stop with an error (fields written) when the total energy departs from its initial value by this fraction of the largest energy seen, checked at history rows; 0: never (-)",
+  PetscCheck(fd->progress_interval >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_progress_interval %" PetscInt_FMT " is not a valid value: it must be >= 0 steps (0: no progress lines)", fd->progress_interval);
+  PetscCall(PetscOptionsReal("-fdem_energy_tolerance",
+                             "Stop with an error (fields written) when the total energy departs from its initial value by this fraction of the energy that has changed form "
+                             "(or of the largest energy seen, if smaller), checked at history rows; 0: never (-)",
                              "FDemSetUpTS", fd->energy_tolerance, &fd->energy_tolerance, nullptr));
-  PetscCheck(fd->energy_tolerance >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_energy_tolerance %g must be >= 0", (double)fd->energy_tolerance);
-  PetscCheck(fd->history_interval > 0 && fd->progress_interval >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_history_interval must be > 0, -fdem_progress_interval >= 0");
+  PetscCall(CheckRealOption(comm, "-fdem_energy_tolerance", fd->energy_tolerance, fd->energy_tolerance >= 0, ">= 0 (0: no check)"));
   PetscCall(PetscOptionsReal("-fdem_output_interval", "Time between field outputs to fields.h5, 0: first and last step only (s)", "FDemSetUpTS", fd->output_interval, &fd->output_interval, nullptr));
+  PetscCall(CheckRealOption(comm, "-fdem_output_interval", fd->output_interval, fd->output_interval >= 0, ">= 0 (s; 0: first and last step only)"));
   PetscReal times[64] = {0};
   PetscInt  nt = 64;
   PetscCall(PetscOptionsRealArray("-fdem_output_times", "Times of field outputs t1,t2,... (s), besides -fdem_output_interval", "FDemSetUpTS", times, &nt, &set));
-  if (set) fd->output_times.assign(times, times + nt);
+  if (set) {
+    for (PetscInt i = 0; i < nt; ++i) PetscCall(CheckRealOption(comm, "-fdem_output_times", times[i], times[i] >= 0, "a list of times >= 0 (s)"));
+    fd->output_times.assign(times, times + nt);
+  }
   PetscCall(PetscOptionsBool("-fdem_write_fields", "Write fields.h5 (off: CSV files only)", "FDemSetUpTS", fd->write_fields, &fd->write_fields, nullptr));
   PetscCall(ContactSetFromOptions(fd, PetscOptionsObject));
   PetscCall(PetscOptionsStringArray("-fdem_probes", "Names of probe points; each needs -fdem_probe_<name> x,y", "FDemSetUp", names, &n, &set));
@@ -191,16 +279,18 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
     for (PetscInt i = 0; i < n; ++i) {
       Probe p;
       p.name = names[i];
+      for (const Probe &q : fd->probes)
+        PetscCheck(q.name != p.name, comm, PETSC_ERR_USER_INPUT, "-fdem_probes names probe '%s' twice: give each probe once", names[i]);
       char opt[256];
-      PetscInt nx = kDim;
       PetscCall(PetscSNPrintf(opt, sizeof opt, "-fdem_probe_%s", names[i]));
-      PetscCall(PetscOptionsRealArray(opt, "Reference position x,y of the probe (m)", "FDemSetUp", p.X, &nx, &set));
-      PetscCheck(set && nx == kDim, comm, PETSC_ERR_USER_INPUT, "Probe '%s' (in -fdem_probes) needs %s x,y", names[i], opt);
+      PetscCall(OptionsRealVector(PetscOptionsObject, opt, "Reference position x,y of the probe (m)", "FDemSetUp", p.X, kDim, "x,y in m", &set));
+      PetscCheck(set, comm, PETSC_ERR_USER_INPUT, "Probe '%s' (in -fdem_probes) needs %s x,y", names[i], opt);
       fd->probes.push_back(p);
       PetscCall(PetscFree(names[i]));
     }
   }
   PetscOptionsEnd();
+  PetscCall(PetscPopErrorHandler());
   PetscFunctionReturn(0);
 }
 
@@ -325,8 +415,10 @@ PetscErrorCode check_unused_options(FDem fd)
     std::string known;
     for (auto &r : fd->regions) known += " " + r.name;
     for (auto &b : fd->boundaries) known += " " + b.name;
-    SETERRQ(comm, PETSC_ERR_USER_INPUT, "Unknown option(s)%s: no such option, or no region/boundary of that name in %s (physical names:%s); see -help", bad.c_str(),
-            fd->mesh_file, known.c_str());
+    PetscCheck(fd->allow_unused_options, comm, PETSC_ERR_USER_INPUT,
+               "Unknown option(s)%s: no such option, or no region/boundary of that name in %s (physical names as options spell them, spaces become underscores:%s); see -help",
+               bad.c_str(), fd->mesh_file, known.c_str());
+    PetscCall(PetscPrintf(comm, "WARNING: unknown option(s)%s (-fdem_allow_unused_options given)\n", bad.c_str()));
   }
   PetscFunctionReturn(0);
 }
@@ -387,6 +479,29 @@ PetscErrorCode NamesFromDM(FDem fd, std::vector<std::pair<int, std::string>> *ce
   PetscFunctionReturn(0);
 }
 
+// Physical names become parts of option names (-fdem_<name>_density): PETSc
+// options cannot hold white space, so "glass pane" is spelt glass_pane. Two
+// names that would give the same option name are refused.
+PetscErrorCode OptionNamesOfRegions(FDem fd, std::vector<std::pair<int, std::string>> *cells, std::vector<std::pair<int, std::string>> *faces)
+{
+  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+  PetscFunctionBeginUser;
+  for (auto *names : {cells, faces}) {
+    std::vector<std::pair<std::string, std::string>> seen; // option name, physical name
+    for (auto &p : *names) {
+      const std::string physical = p.second;
+      for (char &ch : p.second)
+        if (std::isspace((unsigned char)ch)) ch = '_';
+      for (auto &q : seen)
+        PetscCheck(q.first != p.second, comm, PETSC_ERR_USER_INPUT,
+                   "Mesh %s has two physical groups named \"%s\" and \"%s\", which give the same option name %s (spaces become underscores): rename one", fd->mesh_file,
+                   q.second.c_str(), physical.c_str(), p.second.c_str());
+      seen.push_back({p.second, physical});
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
 } // namespace
 
 PetscErrorCode FDemSetUp(FDem fd)
@@ -415,14 +530,20 @@ PetscErrorCode FDemSetUp(FDem fd)
   } else {
     PetscCall(NamesFromDM(fd, &cells, &faces));
   }
+  PetscCall(OptionNamesOfRegions(fd, &cells, &faces));
+  PetscCall(PetscPushErrorHandler(FDemOptionErrorHandler, nullptr));
   PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM regions and boundaries (per physical name of the mesh)", "FDem");
   PetscCall(SetRegionsFromOptions(fd, PetscOptionsObject, cells, faces));
   PetscOptionsEnd();
+  PetscCall(PetscPopErrorHandler());
   PetscCall(BuildDiscretisation(fd));
   PetscCall(compute_mass(fd));
   PetscCall(ContactSetUp(fd));
   PetscCall(courant_estimates(fd));
   PetscCall(ComputeCriticalTimeStep(fd, fd->critical_dt_max_iterations));
+  PetscCheck(fd->critical_dt > 0 && fd->critical_dt < PETSC_MAX_REAL && std::isfinite((double)fd->critical_dt), comm, PETSC_ERR_USER_INPUT,
+             "The critical time step of mesh %s could not be computed (%g s after %" PetscInt_FMT " power iterations): check the material options and -fdem_critical_dt_iterations",
+             fd->mesh_file, (double)fd->critical_dt, fd->critical_dt_iterations);
   PetscCall(LocateProbes(fd));
   PetscCall(check_unused_options(fd));
   fd->setup_called = PETSC_TRUE;

@@ -95,6 +95,7 @@ struct _p_FDem {
   PetscReal thickness = 1.0;
   PetscReal gravity[3] = {0, 0, 0};
   PetscBool allow_unstable_dt = PETSC_FALSE;
+  PetscBool allow_unused_options = PETSC_FALSE; // -fdem_allow_unused_options: an option nothing read is a warning, not an error
   PetscReal dt_fraction = 0;   // -fdem_dt_fraction; 0: DefaultTimeStepFraction()
   PetscInt  history_interval = 100, progress_interval = 1000;
   PetscReal energy_tolerance = 0.5; // stop when the energy balance is off by this fraction of the largest energy seen (0: never): catches blow-ups, not drift
@@ -153,6 +154,8 @@ struct _p_FDem {
   PetscReal next_output_time = 0;
   PetscInt  output_count = 0;
   PetscReal energy_initial = 0, energy_scale = 0; // total energy at step 0; largest energy seen (J), for the balance check
+  FDemEnergies energy_start = {};      // every energy term at step 0, for the energy that has changed form
+  PetscReal energy_exchanged = 0;      // largest sum over the terms of |E_k - E_k(0)| seen (J), for the balance check
   PetscLogDouble wall_start = 0;
   std::string xdmf_cells, xdmf_joints; // accumulated XDMF grid entries
   PetscViewer h5 = nullptr;
@@ -184,6 +187,12 @@ PetscErrorCode CommitDamage(FDem, Vec U, bool local_positions_current);
 // (decision 4) plus the shear energy let go at their breaks (decision 16).
 PetscReal JointDissipatedEnergy(FDem, PetscInt j);
 PetscErrorCode LocateProbes(FDem);
+// Reads option opt (inside an options block) as exactly `count` finite components into values
+// (left as they are when the option is not given): too few or too many is an error naming the option.
+PetscErrorCode OptionsRealVector(PetscOptionItems *PetscOptionsObject, const char opt[], const char text[], const char man[], PetscReal values[], PetscInt count,
+                                 const char *components, PetscBool *set);
+// A real option read into *value must be finite and in the range the predicate says: the error names the option.
+PetscErrorCode CheckRealOption(MPI_Comm, const char opt[], PetscReal value, bool in_range, const char range[]);
 PetscErrorCode ProbeValues(FDem, const Probe &, const PetscScalar *ulocal, PetscReal disp[], PetscReal vel[]);
 PetscErrorCode MakeOutputDir(FDem);
 PetscErrorCode OutputOpen(FDem);

@@ -25,33 +25,27 @@ PetscErrorCode region_options(FDem fd, PetscOptionItems *PetscOptionsObject, Reg
   PetscCheck(help_only || set, comm, PETSC_ERR_USER_INPUT, "Region '%s' has no Young's modulus: give %s", n, opt);
   PetscCall(PetscOptionsReal(name("poisson_ratio"), "Poisson ratio nu (-)", "FDemSetUp", r.poisson_ratio, &r.poisson_ratio, &set));
   PetscCheck(help_only || set, comm, PETSC_ERR_USER_INPUT, "Region '%s' has no Poisson ratio: give %s", n, opt);
-  if (!help_only) {
-    PetscCheck(r.density > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_%s_density %g: the density must be positive (kg/m^3)", n, (double)r.density);
-    PetscCheck(r.youngs_modulus > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_%s_youngs_modulus %g: the modulus must be positive (Pa)", n, (double)r.youngs_modulus);
-    PetscCheck(r.poisson_ratio > -1.0 && r.poisson_ratio < 0.5, comm, PETSC_ERR_USER_INPUT,
-               "-fdem_%s_poisson_ratio %g: the Poisson ratio must lie in (-1, 0.5)", n, (double)r.poisson_ratio);
+  if (!help_only) { // every property finite and in its physical range, the error naming the option
+    PetscCall(CheckRealOption(comm, name("density"), r.density, r.density > 0, "positive (kg/m^3)"));
+    PetscCall(CheckRealOption(comm, name("youngs_modulus"), r.youngs_modulus, r.youngs_modulus > 0, "positive (Pa)"));
+    PetscCall(CheckRealOption(comm, name("poisson_ratio"), r.poisson_ratio, r.poisson_ratio > -1.0 && r.poisson_ratio < 0.5, "in (-1, 0.5)"));
   }
   PetscCall(PetscOptionsString(name("discretisation"), "fdem: every cell its own nodes, glued by joints; fem: shared-node continuum", "FDemSetUp", disc, disc, sizeof disc, nullptr));
   if (!strcmp(disc, "fem")) r.discretisation = Discretisation::fem;
   else PetscCheck(!strcmp(disc, "fdem"), comm, PETSC_ERR_USER_INPUT, "%s %s: expected fdem or fem", opt, disc);
   PetscCall(PetscOptionsReal(name("viscosity"), "Viscous damping eta in the stress eta*d (Pa s)", "FDemSetUp", r.viscosity, &r.viscosity, nullptr));
-  PetscCheck(r.viscosity >= 0, comm, PETSC_ERR_USER_INPUT, "%s %g: must be >= 0", opt, (double)r.viscosity);
+  if (!help_only) PetscCall(CheckRealOption(comm, opt, r.viscosity, r.viscosity >= 0, ">= 0 (Pa s)"));
   PetscBool fixed = r.fixed ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(PetscOptionsBool(name("fixed"), "Support body: all its nodes held at rest", "FDemSetUp", fixed, &fixed, nullptr));
   r.fixed = fixed;
-  PetscInt nv = kDim;
-  PetscCall(PetscOptionsRealArray(name("initial_velocity"), "Initial velocity vx,vy (m/s)", "FDemSetUp", r.initial_velocity, &nv, &set));
-  PetscCheck(help_only || !set || nv == kDim, comm, PETSC_ERR_USER_INPUT, "%s: give %d components", opt, kDim);
-  nv = kDim * kDim;
-  PetscCall(PetscOptionsRealArray(name("initial_velocity_gradient"), "Initial velocity gradient G, row-major (dvx/dx,dvx/dy,dvy/dx,dvy/dy): v = v0 + G X (1/s)",
-                                  "FDemSetUp", r.initial_velocity_gradient, &nv, &set));
-  PetscCheck(help_only || !set || nv == kDim * kDim, comm, PETSC_ERR_USER_INPUT, "%s: give %d components", opt, kDim * kDim);
-  nv = 3;
-  PetscCall(PetscOptionsRealArray(name("initial_velocity_beam_mode"),
-                                  "x0,x1,vmax: vertical velocity of the first clamped-clamped beam mode between x0 and x1 (m, m, m/s)", "FDemSetUp",
-                                  r.mode_profile, &nv, &set));
+  PetscCall(OptionsRealVector(PetscOptionsObject, name("initial_velocity"), "Initial velocity vx,vy (m/s)", "FDemSetUp", r.initial_velocity, kDim, "vx,vy in m/s", nullptr));
+  PetscCall(OptionsRealVector(PetscOptionsObject, name("initial_velocity_gradient"), "Initial velocity gradient G, row-major (dvx/dx,dvx/dy,dvy/dx,dvy/dy): v = v0 + G X (1/s)",
+                              "FDemSetUp", r.initial_velocity_gradient, kDim * kDim, "dvx/dx,dvx/dy,dvy/dx,dvy/dy in 1/s", nullptr));
+  PetscCall(OptionsRealVector(PetscOptionsObject, name("initial_velocity_beam_mode"),
+                              "x0,x1,vmax: vertical velocity of the first clamped-clamped beam mode between x0 and x1 (m, m, m/s)", "FDemSetUp", r.mode_profile, 3,
+                              "x0,x1,vmax in m, m, m/s", &set));
   if (set) {
-    PetscCheck(nv == 3 && r.mode_profile[1] > r.mode_profile[0], comm, PETSC_ERR_USER_INPUT, "%s: give x0,x1,vmax with x1 > x0", opt);
+    PetscCheck(r.mode_profile[1] > r.mode_profile[0], comm, PETSC_ERR_USER_INPUT, "%s: give x0,x1,vmax with x1 > x0", opt);
     r.has_mode_profile = true;
   }
   // Joints (fracturing regions only): METHOD Sec. 4.
@@ -66,11 +60,15 @@ PetscErrorCode region_options(FDem fd, PetscOptionItems *PetscOptionsObject, Reg
   PetscCall(PetscOptionsReal(name("softening_b"), "Softening curve b of z(D) (-)", "FDemSetUp", c.curve.b, &c.curve.b, nullptr));
   PetscCall(PetscOptionsReal(name("softening_c"), "Softening curve c of z(D) (-)", "FDemSetUp", c.curve.c, &c.curve.c, nullptr));
   if (!help_only) {
-    PetscCheck(c.tensile_strength >= 0 && c.fracture_energy >= 0 && c.shear_strength >= 0, comm, PETSC_ERR_USER_INPUT,
-               "Region '%s': strengths and fracture energy must be >= 0", n);
+    PetscCall(CheckRealOption(comm, name("tensile_strength"), c.tensile_strength, c.tensile_strength >= 0, ">= 0 (Pa; 0: joints never break)"));
+    PetscCall(CheckRealOption(comm, name("fracture_energy"), c.fracture_energy, c.fracture_energy >= 0, ">= 0 (J/m^2)"));
+    PetscCall(CheckRealOption(comm, name("shear_strength"), c.shear_strength, c.shear_strength >= 0, ">= 0 (Pa; 0: shear is an elastic penalty)"));
+    PetscCall(CheckRealOption(comm, name("joint_penalty"), c.penalty, c.penalty > 0, "positive (Pa)"));
+    PetscCall(CheckRealOption(comm, name("softening_a"), c.curve.a, true, "a finite number"));
+    PetscCall(CheckRealOption(comm, name("softening_b"), c.curve.b, true, "a finite number"));
+    PetscCall(CheckRealOption(comm, name("softening_c"), c.curve.c, true, "a finite number"));
     PetscCheck((c.tensile_strength > 0) == (c.fracture_energy > 0), comm, PETSC_ERR_USER_INPUT,
                "Region '%s': give both -fdem_%s_tensile_strength and -fdem_%s_fracture_energy (or neither)", n, n, n);
-    PetscCheck(c.penalty > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_%s_joint_penalty %g must be positive (Pa)", n, (double)c.penalty);
     PetscCheck(c.shear_strength == 0 || c.fracture(), comm, PETSC_ERR_USER_INPUT, "Region '%s': a shear strength needs ft and Gf too", n);
     c.z_integral = kernels::softening_integral(1.0, c.curve);
     PetscCheck(std::abs(kernels::softening_z(0.0, c.curve) - 1.0) < 1e-12 && c.z_integral > 0, comm, PETSC_ERR_USER_INPUT,
@@ -154,11 +152,10 @@ PetscErrorCode SetRegionsFromOptions(FDem fd, PetscOptionItems *PetscOptionsObje
   for (auto &b : help_only ? generic : fd->boundaries) {
     if (!help_only && b.kind != BoundaryKind::velocity) continue;
     char opt[256];
-    PetscInt nv = kDim;
     PetscBool set;
     PetscCall(PetscSNPrintf(opt, sizeof opt, "-fdem_%s_velocity", b.name.c_str()));
-    PetscCall(PetscOptionsRealArray(opt, "Prescribed velocity vx,vy of a -fdem_velocity_bc boundary (m/s)", "FDemSetUp", b.velocity, &nv, &set));
-    PetscCheck(help_only || (set && nv == kDim), comm, PETSC_ERR_USER_INPUT, "Boundary '%s' is in -fdem_velocity_bc: give %s vx,vy", b.name.c_str(), opt);
+    PetscCall(OptionsRealVector(PetscOptionsObject, opt, "Prescribed velocity vx,vy of a -fdem_velocity_bc boundary (m/s)", "FDemSetUp", b.velocity, kDim, "vx,vy in m/s", &set));
+    PetscCheck(help_only || set, comm, PETSC_ERR_USER_INPUT, "Boundary '%s' is in -fdem_velocity_bc: give %s vx,vy", b.name.c_str(), opt);
   }
   PetscFunctionReturn(0);
 }
