@@ -6,6 +6,7 @@
 #include <gmsh.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -18,34 +19,90 @@ bool has_suffix(const std::string &s, const std::string &suf)
   return s.size() >= suf.size() && s.compare(s.size() - suf.size(), suf.size(), suf) == 0;
 }
 
+// gmsh's first error message since the logger started ("'file.geo', line 3:
+// syntax error (...)"), with the number of further errors; "" if none.
+std::string first_gmsh_error()
+{
+  std::vector<std::string> log;
+  gmsh::logger::get(log);
+  std::string first;
+  int more = 0;
+  for (auto &l : log)
+    if (l.compare(0, 6, "Error:") == 0) {
+      if (first.empty()) first = l.substr(l.find_first_not_of(' ', 6));
+      else if (l.find(first) == std::string::npos) more++;
+    }
+  if (more) first += " (and " + std::to_string(more) + " more gmsh error" + (more > 1 ? "s" : "") + ")";
+  return first;
+}
+
 // Runs on rank 0 only: meshes (if .geo) and lists physical groups. Returns an error text or "".
 std::string gmsh_prepare(const std::string &file, const std::string &msh_out, double size_factor, double size_max, const std::vector<std::pair<std::string, double>> &params,
                          std::vector<std::pair<int, std::string>> *cells, std::vector<std::pair<int, std::string>> *faces, int *dim)
 {
   std::string err;
+  bool        started = false, thrown = false;
   try {
     gmsh::initialize(0, nullptr, false);
+    started = true;
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::option::setNumber("General.Verbosity", 2);
+    // Errors are logged, not thrown: gmsh throws from inside its OpenMP loops
+    // (a negative mesh size), where no exception can be caught.
+    gmsh::option::setNumber("General.AbortOnError", 0);
+    gmsh::logger::start();
     // .geo parameters declared with DefineConstant[ name = {value, Name "name"} ] take these values.
     for (auto &p : params) gmsh::onelab::setNumber(p.first, {p.second});
     gmsh::open(file);
-    std::string last;
-    gmsh::logger::getLastError(last);
-    if (!last.empty()) throw std::runtime_error(last);
-    if (has_suffix(file, ".geo")) {
+    err = first_gmsh_error();
+    if (err.empty() && !params.empty()) {
+      // A parameter the file declares has gmsh as a client; one that only we set does not.
+      std::vector<std::string> names;
+      std::string              known, unknown, json;
+      gmsh::onelab::getNames(names);
+      for (auto &n : names) {
+        gmsh::onelab::get(json, n);
+        if (n.compare(0, 5, "Gmsh/") != 0 && n.compare(0, 7, "ONELAB/") != 0 && json.find("\"clients\"") != std::string::npos) known += (known.empty() ? "" : ", ") + n;
+      }
+      for (auto &p : params) {
+        gmsh::onelab::get(json, p.first);
+        if (json.find("\"clients\"") == std::string::npos) unknown += (unknown.empty() ? "" : ", ") + p.first;
+      }
+      if (!unknown.empty())
+        err = "-fdem_mesh_parameters names " + unknown + ", which the file does not declare (its DefineConstant parameters: " + (known.empty() ? "none" : known) + ")";
+    }
+    if (err.empty() && has_suffix(file, ".geo")) {
       gmsh::option::setNumber("Mesh.MeshSizeFactor", size_factor);
       if (size_max > 0) gmsh::option::setNumber("Mesh.MeshSizeMax", size_max);
       gmsh::option::setNumber("Mesh.ElementOrder", 1);
       gmsh::model::mesh::generate(gmsh::model::getDimension());
-      gmsh::option::setNumber("Mesh.MshFileVersion", 2.2);
-      gmsh::option::setNumber("Mesh.Binary", 0);
-      gmsh::option::setNumber("Mesh.SaveAll", 0);
-      gmsh::write(msh_out);
+      err = first_gmsh_error();
+      if (err.empty()) {
+        gmsh::option::setNumber("Mesh.MshFileVersion", 2.2);
+        gmsh::option::setNumber("Mesh.Binary", 0);
+        gmsh::option::setNumber("Mesh.SaveAll", 0);
+        gmsh::write(msh_out);
+        err = first_gmsh_error();
+      }
     }
-    *dim = gmsh::model::getDimension();
+    if (err.empty()) {
+      *dim = gmsh::model::getDimension();
+      // Only linear triangles: a second-order or quadrilateral mesh is refused here, by its gmsh name.
+      std::vector<int> types;
+      if (*dim >= 0) gmsh::model::mesh::getElementTypes(types, *dim);
+      for (int t : types) {
+        std::string         name;
+        int                 d, order, nnodes, nprimary;
+        std::vector<double> local;
+        gmsh::model::mesh::getElementProperties(t, name, d, order, nnodes, local, nprimary);
+        if (!(d == 2 && nnodes == 3) && err.empty())
+          err = "the mesh has elements of type \"" + name + "\" (order " + std::to_string(order) + ", " + std::to_string(nnodes) +
+                " nodes): only linear 3-node triangles are supported; mesh with Mesh.ElementOrder = 1 and without Recombine";
+      }
+      if (err.empty() && *dim >= 0 && types.empty()) *dim = -1;
+    }
     gmsh::vectorpair groups;
-    gmsh::model::getPhysicalGroups(groups);
+    if (err.empty()) gmsh::model::getPhysicalGroups(groups);
     for (auto &g : groups) {
       std::string name;
       gmsh::model::getPhysicalName(g.first, g.second, name);
@@ -53,17 +110,25 @@ std::string gmsh_prepare(const std::string &file, const std::string &msh_out, do
       if (g.first == *dim) cells->push_back({g.second, name});
       else if (g.first == *dim - 1) faces->push_back({g.second, name});
     }
-    gmsh::finalize();
   } catch (const std::exception &e) {
     err = e.what();
-    try { gmsh::finalize(); } catch (...) {}
+  } catch (const std::string &e) { // gmsh 4.8 throws its error message
+    err = e;
   } catch (...) {
-    err = "unknown gmsh error";
+    thrown = true;
   }
+  if (started) {
+    try {
+      if (err.empty()) err = first_gmsh_error();
+      gmsh::logger::stop();
+      gmsh::finalize();
+    } catch (...) {}
+  }
+  if (err.empty() && thrown) err = "gmsh stopped without an error message";
   return err;
 }
 
-// Serialise a name table as "tag name\n" lines for broadcasting.
+// Serialise a name table as "tag name\n" lines for broadcasting (a name may hold spaces).
 std::string pack(const std::vector<std::pair<int, std::string>> &v)
 {
   std::ostringstream os;
@@ -75,9 +140,12 @@ std::vector<std::pair<int, std::string>> unpack(const std::string &s)
 {
   std::vector<std::pair<int, std::string>> v;
   std::istringstream is(s);
-  int tag;
-  std::string name;
-  while (is >> tag >> name) v.push_back({tag, name});
+  std::string        line;
+  while (std::getline(is, line)) {
+    const size_t sp = line.find(' ');
+    if (sp == std::string::npos) continue;
+    v.push_back({std::stoi(line.substr(0, sp)), line.substr(sp + 1)});
+  }
   return v;
 }
 
@@ -122,17 +190,20 @@ PetscErrorCode LoadMesh(FDem fd, DM *serial, std::vector<std::pair<int, std::str
       const size_t eq = kv.find('=');
       char *end = nullptr;
       const double v = eq == std::string::npos ? 0 : std::strtod(kv.c_str() + eq + 1, &end);
-      if (eq == std::string::npos || !end || *end) err = "-fdem_mesh_parameters: expected name=value, got '" + kv + "'";
+      if (err.empty() && (eq == std::string::npos || eq == 0 || !end || end == kv.c_str() + eq + 1 || *end || !std::isfinite(v)))
+        err = "-fdem_mesh_parameters " + kv + " is not name=value with a finite number";
       else params.push_back({kv.substr(0, eq), v});
     }
+    if (err.empty() && !params.empty() && !has_suffix(file, ".geo")) err = "-fdem_mesh_parameters sets parameters of a .geo file, but the mesh is a .msh";
     if (err.empty()) err = gmsh_prepare(file, msh, fd->mesh_size_factor, fd->mesh_size_max, params, cell_names, face_names, &dim);
     cells = pack(*cell_names);
     faces = pack(*face_names);
   }
   PetscCall(broadcast_string(comm, &err));
-  PetscCheck(err.empty(), comm, PETSC_ERR_USER_INPUT, "gmsh could not read or mesh %s (option -fdem_mesh): %s", file.c_str(), err.c_str());
+  PetscCheck(err.empty(), comm, PETSC_ERR_USER_INPUT, "Mesh file %s (option -fdem_mesh) cannot be used: %s", file.c_str(), err.c_str());
   PetscCallMPI(MPI_Bcast(&dim, 1, MPI_INT, 0, comm));
-  PetscCheck(dim == kDim, comm, PETSC_ERR_SUP, "Mesh %s is %dD; this build assembles %dD simplices", file.c_str(), dim, kDim);
+  PetscCheck(dim >= 0, comm, PETSC_ERR_USER_INPUT, "Mesh file %s (option -fdem_mesh) holds no elements: give a mesh of %dD triangles", file.c_str(), kDim);
+  PetscCheck(dim == kDim, comm, PETSC_ERR_USER_INPUT, "Mesh file %s (option -fdem_mesh) has %dD elements at most: this program needs a %dD mesh of triangles", file.c_str(), dim, kDim);
   PetscCall(broadcast_string(comm, &cells));
   PetscCall(broadcast_string(comm, &faces));
   *cell_names = unpack(cells);
