@@ -153,24 +153,46 @@ static PetscErrorCode fastest_node(FDem fd, Vec U, PetscReal *speed, PetscReal X
 
 // Energy balance check at a history row (-fdem_energy_tolerance): a broken balance
 // means a defect or an unstable step; stop there, with the fields written for a look.
+// The error is measured against the energy that has changed form, the sum over the
+// terms of the balance of |E_k - E_k(0)| (largest so far): an honest run moves energy
+// between terms (their changes cancel in the total, not in this sum), an unstable one
+// creates it in all of them at once, error / exchanged -> 1, however small it still is
+// against the largest energy (a projectile's kinetic energy). Against the largest
+// energy if that is smaller (it is for a vibration, which exchanges it twice a period).
+// An error below 1e-4 of the largest energy, or below the energy of a strain of 1e-10
+// (a body at rest), is round-off scale and never stops a run.
 static PetscErrorCode check_energy_balance(FDem fd, PetscInt step, PetscReal t, Vec U, const FDemEnergies &E, bool fields_written)
 {
   MPI_Comm comm = PetscObjectComm((PetscObject)fd);
   PetscFunctionBeginUser;
-  if (step == 0) fd->energy_initial = E.total;
+  if (step == 0) {
+    fd->energy_initial = E.total;
+    fd->energy_start   = E;
+  }
+  const FDemEnergies &S = fd->energy_start;
+  const PetscReal exchanged = std::abs(E.kinetic - S.kinetic) + std::abs(E.elastic - S.elastic) + std::abs(E.joint_elastic - S.joint_elastic) + std::abs(E.contact - S.contact) +
+                              std::abs(E.fracture_dissipated - S.fracture_dissipated) + std::abs(E.damping_dissipated - S.damping_dissipated) +
+                              std::abs(E.friction_dissipated - S.friction_dissipated) + std::abs(E.external_work - S.external_work);
+  fd->energy_exchanged = std::max(fd->energy_exchanged, exchanged);
   fd->energy_scale = std::max({fd->energy_scale, std::abs(fd->energy_initial), (double)E.kinetic, (double)(E.elastic + E.joint_elastic), std::abs((double)E.external_work)});
+  // Round-off scale of a body at rest: the elastic energy of a strain of 1e-10 in every element, sum of E V 1e-20.
+  PetscReal stiffness_volume = 0;
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) stiffness_volume += fd->regions[fd->elem_region[e]].youngs_modulus * fd->elem_volume[e];
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &stiffness_volume, 1, MPIU_REAL, MPIU_SUM, comm));
+  const PetscReal scale = std::max({std::min(fd->energy_exchanged, fd->energy_scale), 1e-4 * fd->energy_scale, 1e-20 * stiffness_volume});
   const PetscReal error = E.total - fd->energy_initial;
-  if (fd->energy_tolerance <= 0 || (std::isfinite((double)error) && std::abs(error) <= fd->energy_tolerance * fd->energy_scale)) PetscFunctionReturn(0);
+  if (fd->energy_tolerance <= 0 || (std::isfinite((double)error) && std::abs(error) <= fd->energy_tolerance * scale)) PetscFunctionReturn(0);
   if (fd->write_fields && !fields_written) PetscCall(WriteFields(fd, step, t, U));
   PetscCall(OutputClose(fd)); // everything written so far is on disk
   PetscReal speed, X[kDim], x[kDim];
   PetscCall(fastest_node(fd, U, &speed, X, x));
   SETERRQ(comm, PETSC_ERR_NOT_CONVERGED,
-          "Energy balance broken at step %" PetscInt_FMT ", t = %.6e s: total energy %.6e J against %.6e J at the start (%.3g of the largest energy %.4g J; "
-          "-fdem_energy_tolerance %g). Fastest node: %.4g m/s at (%.6g, %.6g) m, reference (%.6g, %.6g) m. %s in %s. Try a smaller -ts_dt; "
+          "Energy balance broken at step %" PetscInt_FMT ", t = %.6e s: total energy %.6e J against %.6e J at the start, off by %.3g of the energy that has changed form "
+          "(%.4g J, or the largest energy %.4g J if smaller; -fdem_energy_tolerance %g). Fastest node: %.4g m/s at (%.6g, %.6g) m, reference (%.6g, %.6g) m. %s in %s. Try a smaller -ts_dt; "
           "-fdem_energy_tolerance 0 runs on",
-          step, (double)t, (double)E.total, (double)fd->energy_initial, (double)(error / fd->energy_scale), (double)fd->energy_scale, (double)fd->energy_tolerance,
-          (double)speed, (double)x[0], (double)x[1], (double)X[0], (double)X[1], fd->write_fields ? "Fields of this step written" : "History written", fd->output_dir);
+          step, (double)t, (double)E.total, (double)fd->energy_initial, (double)(error / scale), (double)fd->energy_exchanged, (double)fd->energy_scale,
+          (double)fd->energy_tolerance, (double)speed, (double)x[0], (double)x[1], (double)X[0], (double)X[1], fd->write_fields ? "Fields of this step written" : "History written",
+          fd->output_dir);
 }
 
 PetscErrorCode OutputMonitor(TS ts, PetscInt step, PetscReal t, Vec U, void *ctx)
