@@ -6,7 +6,12 @@ steel disc (r = 25 mm) from above.
 C1 (0.5 m/s, 150 us): the FEM-DEM point-A displacement history agrees with
 the same mesh run as shared-node continuum FEM within 5% of its peak, and the
 glass stays essentially intact: no joint breaks and the fracture energy is
-below 1e-4 of the impact energy.
+below 1e-4 of the impact energy. The impact energy, 1/2 rho pi r^2 v^2
+(within 0.5%: the meshed disc is a polygon inside the circle; measured
+-0.29%), is conserved: kinetic + elastic + joint + contact energy plus what
+was dissipated, summed here from the history's columns, stays within 1e-6
+of its initial value (central differences keep a modified energy; measured
+1.8e-9; the fracture bound above is 1e-4).
 
 C2 (5.85 m/s, 80 us): cracks start at the contact zone (the first damaged
 joints lie within 2 mm of the contact point, below it); inclined cracks run
@@ -19,8 +24,7 @@ below the surface as seen from the contact point. (A central flexural crack
 alone stays near the axis: at 40 us this measure finds the network within
 1.5 mm of it, 70-90 degrees down. A least-squares line through all broken
 joints near the cone, used before, was pulled flat by the horizontal
-branches.) At 0.5 m/s on the same mesh no more than 5 joints break (C1
-above: checked as 0)."""
+branches.)"""
 import h5py
 import numpy as np
 import fdemtest as T
@@ -43,7 +47,13 @@ h = T.csv(runs["fdem"] + "/history.csv")
 T.check(h["broken_joints"][-1] == 0 and h["fracture_dissipated"][-1] < 1e-4 * KE0,
         "C1: glass intact: %d broken joints, %d damaged, fracture energy %.2e of the impact energy" %
         (h["broken_joints"][-1], h["damaged_joints"][-1], h["fracture_dissipated"][-1] / KE0))
-T.check(h["broken_joints"][-1] <= 5, "C2 at 0.5 m/s: %d joints broken (<= 5)" % h["broken_joints"][-1])
+T.check(abs(h["kinetic"][0] / KE0 - 1) < 5e-3, "C1: initial kinetic energy %.6f J, 1/2 rho pi r^2 v^2 = %.6f J (%+.2f%%)"
+        % (h["kinetic"][0], KE0, 100 * (h["kinetic"][0] / KE0 - 1)))
+energy = sum(h[c] for c in ["kinetic", "elastic", "joint_elastic", "contact", "fracture_dissipated", "damping_dissipated",
+                            "friction_dissipated"]) - h["external_work"]
+drift = abs(energy - energy[0]).max() / energy[0]
+T.check(h["contact"].max() > 1e-3 * KE0 and drift < 1e-6,
+        "C1: energy conserved through the impact (peak contact energy %.2e of it): largest change %.1e of the impact energy" % (h["contact"].max() / KE0, drift))
 
 # C2: where cracks start, and the cone.
 times = ",".join("%ge-6" % i for i in list(range(1, 21)) + [40, 60, 80])

@@ -22,7 +22,7 @@ void disc_options(const char *p, const char *left = "disc_left", const char *rig
     set((P + r + "_youngs_modulus").c_str(), "200e9");
     set((P + r + "_poisson_ratio").c_str(), "0.3");
   }
-  set((P + "output_dir").c_str(), "/tmp/fdem-unit-api");
+  set((P + "output_dir").c_str(), std::string(FDEM_TEST_OUTPUT_DIR) + "/" + p); // one per case: cases may run side by side
   set((P + "write_fields").c_str(), "0");
   set((P + "progress_interval").c_str(), "0");
 }
@@ -123,13 +123,13 @@ TEST(LibraryAPI, MeshFromCallersDM)
   ASSERT_EQ(FDemCreate(PETSC_COMM_WORLD, &fa), 0);
   ASSERT_EQ(FDemSetOptionsPrefix(fa, "dma_"), 0);
   ASSERT_EQ(FDemSetFromOptions(fa), 0);
-  ASSERT_EQ(FDemSetUp(fa), 0); // meshes the .geo into /tmp/fdem-unit-api/mesh.msh
+  ASSERT_EQ(FDemSetUp(fa), 0); // meshes the .geo into <output dir of dma_>/mesh.msh
   PetscReal dta, dtb;
   PetscInt  na, nb;
   ASSERT_EQ(FDemGetCriticalTimeStep(fa, &dta), 0);
   ASSERT_EQ(FDemGetNumElements(fa, &na, nullptr), 0);
   DM dm;
-  ASSERT_EQ(DMPlexCreateGmshFromFile(PETSC_COMM_WORLD, "/tmp/fdem-unit-api/mesh.msh", PETSC_TRUE, &dm), 0);
+  ASSERT_EQ(DMPlexCreateGmshFromFile(PETSC_COMM_WORLD, (std::string(FDEM_TEST_OUTPUT_DIR) + "/dma_/mesh.msh").c_str(), PETSC_TRUE, &dm), 0);
   ASSERT_EQ(FDemCreate(PETSC_COMM_WORLD, &fb), 0);
   ASSERT_EQ(FDemSetOptionsPrefix(fb, "dmb_"), 0);
   ASSERT_EQ(FDemSetFromOptions(fb), 0);
