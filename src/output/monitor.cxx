@@ -262,7 +262,7 @@ PetscErrorCode FDemWriteSummary(FDem fd, TS ts)
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &met, 1, MPIU_INT, MPI_SUM, comm));
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &met_energy[0], 1, MPIU_REAL, MPIU_SUM, comm));
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &met_energy[1], 1, MPIU_REAL, MPIU_MAX, comm));
-    PetscCall(PetscPrintf(comm, "Summary: contact pairs met %" PetscInt_FMT " times, with %.3e J of contact energy at first touch (largest %.3e J; faces of broken joints not counted)\n", met,
+    PetscCall(PetscPrintf(comm, "Summary: contact pairs met %" PetscInt_FMT " times, with %.3e J of contact energy at first touch (largest %.3e J; faces of broken joints and corner neighbours they unlinked not counted)\n", met,
                           (double)met_energy[0], (double)met_energy[1]));
   }
   PetscCall(PetscPrintf(comm, "Summary: output in %s/ (history.csv%s%s)\n", fd->output_dir, fd->probes.empty() ? "" : ", probes.csv",
