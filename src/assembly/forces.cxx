@@ -99,6 +99,20 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
   }
 }
 
+// With fs > 0 the dissipation depends on the path (decision 5): add what this accepted
+// step's damage growth dissipated, from the committed damage to the trial one at the
+// accepted positions u (before CommitDamage raises the committed damage).
+void accumulate_mixed_mode_dissipation(FDem fd, const PetscScalar *u, PetscInt j)
+{
+  Joints                            &J = fd->joints;
+  const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
+  const PetscReal                   *D = &J.damage[2 * j];
+  kernels::Vec2                      x[4], f[4];
+  gather_joint(J, u, j, x);
+  const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(x, J.area[j], D, m, J.scales[j], f);
+  for (int i = 0; i < 2; ++i) J.dissipated[j] += J.area[j] * kernels::mixed_mode_dissipation(D[i], r.damage[i], r.opening[i], r.slip[i], m, J.scales[j]);
+}
+
 } // namespace
 
 PetscErrorCode AssembleForcesLocal(FDem fd, Vec Uloc, Vec Floc, PetscReal *damping_power)
@@ -138,9 +152,14 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
   PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
   const PetscInt nj = J.size();
   if (local_positions_current) { // the last force evaluation computed the trial damage here
+    const PetscScalar *u = nullptr;
     for (PetscInt j = 0; j < nj; ++j) {
       PetscReal       *D = &J.damage[2 * j];
       const PetscReal *T = &J.trial[2 * j];
+      if ((T[0] > D[0] || T[1] > D[1]) && fd->regions[J.region[j]].cohesive.shear_strength > 0) { // rare: mixed-mode damage grows
+        if (!u) PetscCall(VecGetArrayRead(Ul, &u));
+        accumulate_mixed_mode_dissipation(fd, u, j);
+      }
       if (T[0] < 1.0 && T[1] < 1.0) { // nearly every joint: no point breaks now
         D[0] = std::max(D[0], T[0]);
         D[1] = std::max(D[1], T[1]);
@@ -157,6 +176,7 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
       }
       J.n_broken += !was_broken && D[0] >= 1.0 && D[1] >= 1.0;
     }
+    if (u) PetscCall(VecRestoreArrayRead(Ul, &u));
     PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
     PetscFunctionReturn(0);
   }
@@ -172,6 +192,7 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
     const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(x, J.area[j], D, m, J.scales[j], f);
     for (int i = 0; i < 2; ++i) {
       J.released[j] += kernels::joint_break_release(r, i, D[i], J.area[j], m, J.scales[j]);
+      if (m.shear_strength > 0) J.dissipated[j] += J.area[j] * kernels::mixed_mode_dissipation(D[i], r.damage[i], r.opening[i], r.slip[i], m, J.scales[j]);
       D[i] = std::max(D[i], r.damage[i]);
     }
   }
@@ -189,6 +210,7 @@ PetscReal JointDissipatedEnergy(FDem fd, PetscInt j)
 {
   const Joints                      &J = fd->joints;
   const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
+  if (m.shear_strength > 0) return J.dissipated[j]; // path-dependent: accumulated by CommitDamage (decision 5)
   return J.area[j] * (kernels::joint_dissipated_energy(J.damage[2 * j], m, J.scales[j]) + kernels::joint_dissipated_energy(J.damage[2 * j + 1], m, J.scales[j])) +
          J.released[j];
 }

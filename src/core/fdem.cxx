@@ -453,9 +453,9 @@ PetscErrorCode FDemView(FDem fd, PetscViewer viewer)
     const kernels::CohesiveProperties &c = r.cohesive;
     if (r.discretisation == Discretisation::fdem) {
       if (c.fracture())
-        PetscCall(PetscViewerASCIIPrintf(viewer, "  joints: ft %g Pa, Gf %g J/m^2, fs %g Pa, penalty %g Pa, z(a=%g,b=%g,c=%g) integral %.6f, delta_c - delta_p %.4g m\n",
+        PetscCall(PetscViewerASCIIPrintf(viewer, "  joints: ft %g Pa, Gf %g J/m^2, fs %g Pa, penalty %g Pa, z(a=%g,b=%g,c=%g) integral %.6f, joints up to %.4g m long\n",
                                          (double)c.tensile_strength, (double)c.fracture_energy, (double)c.shear_strength, (double)c.penalty, (double)c.curve.a,
-                                         (double)c.curve.b, (double)c.curve.c, (double)c.z_integral, (double)c.softening_length()));
+                                         (double)c.curve.b, (double)c.curve.c, (double)c.z_integral, (double)c.largest_joint_length()));
       else PetscCall(PetscViewerASCIIPrintf(viewer, "  joints: unbreakable elastic glue, penalty %g Pa\n", (double)c.penalty));
     }
   }

@@ -27,17 +27,23 @@ inline double softening_z(double D, const SofteningCurve &s)
   return (1.0 - (ab - 1.0) / ab * e) * (s.a * (1.0 - D) + s.b * std::pow(1.0 - D, s.c));
 }
 
-// Gauss-Legendre rule of 20 points on [0,1]-mapped intervals; z is smooth.
-inline double gauss_integral_z(double D0, double D1, const SofteningCurve &s)
+// 20-point Gauss-Legendre rule on [x0, x1] for a smooth f (z and the damage release rate).
+template <class F>
+inline double gauss_legendre_20(F &&f, double x0, double x1)
 {
   static const double xg[10] = {0.0765265211334973, 0.2277858511416451, 0.3737060887154195, 0.5108670019508271, 0.6360536807265150,
                                 0.7463319064601508, 0.8391169718222188, 0.9122344282513259, 0.9639719272779138, 0.9931285991850949};
   static const double wg[10] = {0.1527533871307258, 0.1491729864726037, 0.1420961093183820, 0.1316886384491766, 0.1181945319615184,
                                 0.1019301198172404, 0.0832767415767048, 0.0626720483341091, 0.0406014298003869, 0.0176140071391521};
-  const double m = 0.5 * (D0 + D1), h = 0.5 * (D1 - D0);
+  const double m = 0.5 * (x0 + x1), h = 0.5 * (x1 - x0);
   double sum = 0;
-  for (int i = 0; i < 10; ++i) sum += wg[i] * (softening_z(m - h * xg[i], s) + softening_z(m + h * xg[i], s));
+  for (int i = 0; i < 10; ++i) sum += wg[i] * (f(m - h * xg[i]) + f(m + h * xg[i]));
   return sum * h;
+}
+
+inline double gauss_integral_z(double D0, double D1, const SofteningCurve &s)
+{
+  return gauss_legendre_20([&](double D) { return softening_z(D, s); }, D0, D1);
 }
 
 // integral_0^D z(D') dD' (composite rule: 8 panels of 20 points, exact to round-off for these curves).
@@ -58,8 +64,13 @@ struct CohesiveProperties {
   SofteningCurve curve;
   double z_integral = 1; // integral_0^1 z dD for `curve`
   bool   fracture() const { return tensile_strength > 0 && fracture_energy > 0; }
-  // delta_c - delta_p such that ft (delta_c - delta_p) int z = Gf (METHOD Sec. 4).
-  double softening_length() const { return fracture_energy / (tensile_strength * z_integral); }
+  // Longest joint whose pre-peak energy 2/3 ft delta_p = 4 h ft^2/(3 p) is below Gf (and
+  // likewise in shear with fs): a longer one would have no softening branch left (decision 4).
+  double largest_joint_length() const
+  {
+    const double s = std::max(tensile_strength, shear_strength);
+    return 3.0 * penalty * fracture_energy / (4.0 * s * s);
+  }
 };
 
 // Opening scales of one joint of size h (its initial length): delta_p = 2 h ft / p.
@@ -70,17 +81,26 @@ struct JointScales {
   double slip_p = 0, slip_c = 0;   // tangential analogues (used only when fs > 0)
 };
 
+// Softening length (delta_c - delta_p) of a branch of strength f and peak opening dp: the
+// pre-peak work 2/3 f dp plus the softening work f (delta_c - delta_p) int z is Gf, so a
+// point pulled apart dissipates exactly Gf per unit area whatever h and p (METHOD Sec. 4,
+// decision 4). Not positive when the joint is too long for its penalty (refused at set-up).
+inline double softening_length(double f, double dp, const CohesiveProperties &m)
+{
+  return (m.fracture_energy - 2.0 / 3.0 * f * dp) / (f * m.z_integral);
+}
+
 inline JointScales joint_scales(const CohesiveProperties &m, double h)
 {
   JointScales j;
   j.stiffness = m.penalty / h;
   if (m.fracture()) {
     j.delta_p = 2.0 * h * m.tensile_strength / m.penalty;
-    j.delta_c = j.delta_p + m.softening_length();
+    j.delta_c = j.delta_p + softening_length(m.tensile_strength, j.delta_p, m);
     j.inv_delta_p = 1.0 / j.delta_p;
     if (m.shear_strength > 0) {
       j.slip_p = 2.0 * h * m.shear_strength / m.penalty;
-      j.slip_c = j.slip_p + m.fracture_energy / (m.shear_strength * m.z_integral);
+      j.slip_c = j.slip_p + softening_length(m.shear_strength, j.slip_p, m);
     }
   }
   return j;
@@ -96,6 +116,24 @@ struct JointTraction {
 // g(r) = 2r - r^2 and its integral r^2 - r^3/3: shape of loading below the envelope.
 inline double bond_shape(double r) { return r * (2.0 - r); }
 inline double bond_shape_energy(double r) { return r * r * (1.0 - r / 3.0); }
+
+// Compressive branch of a damaged or broken point (delta < 0): the faces press on the
+// penalty k_c = 2 ft/delta_p, but the tensile side has the smaller slope k_t = 2 z(D) ft/delta_e
+// at zero (0 when broken). A slope jump there is a kink that central differences do not
+// resolve: each zero crossing of a ringing joint makes an energy error of order (omega dt)^3
+// of its energy, which the damage then ratchets up (decision 17). The slope is blended from
+// k_t to k_c over the opening scale delta_p (the curvature scale of the intact law):
+//   sigma = k_c delta - (k_c - k_t) delta_p (exp(delta/delta_p) - 1),
+// energy = integral of sigma = k_c delta^2/2 - (k_c - k_t) delta_p^2 (exp(x) - 1 - x), x = delta/delta_p.
+inline void closed_crack(double delta, double k_t, const CohesiveProperties &m, const JointScales &j, double &sigma, double &energy)
+{
+  const double k_c = 2.0 * m.tensile_strength * j.inv_delta_p, dk = k_c - k_t, x = delta * j.inv_delta_p;
+  const double em1 = std::expm1(x);
+  // exp(x) - 1 - x without cancellation for small |x| (series to x^4: error < x^5/120).
+  const double em1x = std::abs(x) < 1e-3 ? x * x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0))) : em1 - x;
+  sigma  = k_c * delta - dk * j.delta_p * em1;
+  energy = 0.5 * k_c * delta * delta - dk * j.delta_p * j.delta_p * em1x;
+}
 
 // Traction of one joint integration point for opening delta and slip s,
 // given the committed damage (from accepted steps only).
@@ -115,10 +153,7 @@ inline JointTraction joint_traction(double delta, double slip, double committed_
     // from passing through each other while the joint's other point holds
     // (contact between the two cells starts only when both points are broken).
     t.damage = 1.0;
-    if (delta < 0) {
-      t.normal = 2.0 * m.tensile_strength * delta / j.delta_p;
-      if constexpr (kEnergy) t.energy = m.tensile_strength * delta * delta / j.delta_p;
-    }
+    if (delta < 0) closed_crack(delta, 0.0, m, j, t.normal, t.energy);
     return t;
   }
   const double r0 = delta * j.inv_delta_p;
@@ -140,17 +175,19 @@ inline JointTraction joint_traction(double delta, double slip, double committed_
   double D = Ds > 0 ? std::sqrt(Dn * Dn + Ds * Ds) : Dn;
   D        = std::min(1.0, std::max(D, committed_damage));
   t.damage = D;
-  if (D >= 1.0) return t;
+  if (D >= 1.0) { // breaks now (in mixed mode possibly while pressed): as a broken point
+    if (delta < 0) closed_crack(delta, 0.0, m, j, t.normal, t.energy);
+    return t;
+  }
   const double zD = D > 0 ? softening_z(D, m.curve) : 1.0; // z(0) = 1: skip exp/pow for intact joints
+  const double de = j.delta_p + D * soft_n; // envelope opening for damage D (>= delta)
+  const double sn = zD * m.tensile_strength; // envelope traction
   if (delta < 0) {
-    t.normal = 2.0 * m.tensile_strength * delta / j.delta_p; // compressive penalty
-    t.energy = m.tensile_strength * delta * delta / j.delta_p;
+    closed_crack(delta, 2.0 * sn / de, m, j, t.normal, t.energy); // k_t = sn g'(0)/de
   } else {
-    const double de   = j.delta_p + D * soft_n; // envelope opening for damage D (>= delta)
-    const double se   = zD * m.tensile_strength;
     const double r    = std::min(1.0, delta / de);
-    t.normal = se * bond_shape(r);
-    t.energy = se * de * bond_shape_energy(r);
+    t.normal = sn * bond_shape(r);
+    t.energy = sn * de * bond_shape_energy(r);
   }
   if (m.shear_strength > 0) {
     const double se = j.slip_p + D * (j.slip_c - j.slip_p);
@@ -168,8 +205,8 @@ inline JointTraction joint_traction(double delta, double slip, double committed_
 // Energy per unit area dissipated by a Mode-I joint point with committed damage D:
 // work along the envelope up to delta_e minus what the unloading path returns,
 //   G(D) = 2/3 ft delta_p + ft (delta_c - delta_p) int_0^D z - 2/3 z(D) ft delta_e.
-// G(0) = 0 and G(1) = Gf + 2/3 ft delta_p: the pre-peak energy of a broken joint is
-// dissipated too (it vanishes as p grows; docs/DECISIONS.md).
+// G(0) = 0 and G(1) = Gf: the softening length is shortened by the pre-peak energy
+// (softening_length, decision 4). Without fs it depends on D only (the shear is elastic).
 inline double joint_dissipated_energy(double D, const CohesiveProperties &m, const JointScales &j)
 {
   if (!m.fracture() || D <= 0) return 0.0;
@@ -178,6 +215,67 @@ inline double joint_dissipated_energy(double D, const CohesiveProperties &m, con
   const double soft  = j.delta_c - j.delta_p;
   const double de    = j.delta_p + D * soft;
   return 2.0 / 3.0 * ft * j.delta_p + ft * soft * softening_integral(D, m.curve) - 2.0 / 3.0 * softening_z(D, m.curve) * ft * de;
+}
+
+// dz/dD of softening_z.
+inline double softening_dz(double D, const SofteningCurve &s)
+{
+  const double ab = s.a + s.b, k = (ab - 1.0) / ab, q = (s.a + s.c * s.b) / (ab * (1.0 - ab));
+  const double e = std::exp(q * D), Q = s.a * (1.0 - D) + s.b * std::pow(1.0 - D, s.c);
+  return -k * q * e * Q - (1.0 - k * e) * (s.a + s.b * s.c * std::pow(1.0 - D, s.c - 1.0));
+}
+
+// -d(energy)/dD at fixed opening and slip: the rate at which damage growth dissipates.
+// With the energy of joint_traction (at damage D < 1, delta <= delta_e, |slip| <= slip_e):
+//   tension   ft [-z' de B(r) + z (dc - dp)(r^2 - 2/3 r^3)],  B(r) = r^2 - r^3/3, r = delta/de
+//   pressed   the closed-crack energy through its k_t = 2 z ft/de
+//   shear     as tension with fs, slip_e, r = |slip|/slip_e (fs > 0 only)
+inline double damage_release_rate(double delta, double slip, double D, const CohesiveProperties &m, const JointScales &j)
+{
+  const double z = softening_z(D, m.curve), dz = softening_dz(D, m.curve);
+  const double soft_n = j.delta_c - j.delta_p, de = j.delta_p + D * soft_n, ft = m.tensile_strength;
+  double rate;
+  if (delta >= 0) {
+    const double r = delta / de;
+    rate = ft * (-dz * de * bond_shape_energy(r) + z * soft_n * r * r * (1.0 - 2.0 / 3.0 * r));
+  } else {
+    const double x = delta * j.inv_delta_p, em1x = std::abs(x) < 1e-3 ? x * x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0))) : std::expm1(x) - x;
+    rate = -j.delta_p * j.delta_p * em1x * 2.0 * ft * (dz * de - z * soft_n) / (de * de);
+  }
+  if (m.shear_strength > 0) {
+    const double soft_s = j.slip_c - j.slip_p, se = j.slip_p + D * soft_s, r = std::abs(slip) / se;
+    rate += m.shear_strength * (-dz * se * bond_shape_energy(r) + z * soft_s * r * r * (1.0 - 2.0 / 3.0 * r));
+  }
+  return rate;
+}
+
+// Energy per unit area a point dissipates while its damage grows from D0 to D1 in one
+// step ending at (delta1, slip1) on the envelope: the integral of damage_release_rate
+// along the envelope from D0 to D1, the path taken in the direction of the end point's
+// (Dn, Ds) (a component that is not softening keeps its end value). Exact for a fixed
+// mix, whatever the step; for a turning mix its error is of the order of the turn in the
+// step. Pure opening gives joint_dissipated_energy(D1) - joint_dissipated_energy(D0).
+// The mixed-mode law has no closed form in D alone: the dissipation depends on the path
+// (decision 5), so it is accumulated step by step.
+inline double mixed_mode_dissipation(double D0, double D1, double delta1, double slip1, const CohesiveProperties &m, const JointScales &j)
+{
+  if (!m.fracture() || D1 <= D0) return 0.0;
+  D1 = std::min(D1, 1.0);
+  const double soft_n = j.delta_c - j.delta_p;
+  const double Dn = delta1 > j.delta_p ? (delta1 - j.delta_p) / soft_n : 0.0;
+  const double Ds = m.shear_strength > 0 && std::abs(slip1) > j.slip_p ? (std::abs(slip1) - j.slip_p) / (j.slip_c - j.slip_p) : 0.0;
+  const double R  = std::sqrt(Dn * Dn + Ds * Ds);
+  const double cn = R > 0 ? Dn / R : 0.0, cs = R > 0 ? Ds / R : 0.0;
+  auto rate = [&](double D) {
+    const double delta = Dn > 0 ? j.delta_p + cn * D * soft_n : delta1;
+    const double slip  = Ds > 0 ? j.slip_p + cs * D * (j.slip_c - j.slip_p) : std::abs(slip1);
+    return damage_release_rate(delta, slip, D, m, j);
+  };
+  // 8 panels of the 20-point rule, as softening_integral.
+  const int n   = 8;
+  double    sum = 0;
+  for (int p = 0; p < n; ++p) sum += gauss_legendre_20(rate, D0 + (D1 - D0) * p / n, D0 + (D1 - D0) * (p + 1) / n);
+  return sum;
 }
 
 } // namespace fdem::kernels

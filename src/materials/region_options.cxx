@@ -60,8 +60,9 @@ PetscErrorCode region_options(FDem fd, PetscOptionItems *PetscOptionsObject, Reg
   PetscCall(PetscOptionsReal(name("tensile_strength"), "Joint tensile strength ft (Pa); 0: joints never break", "FDemSetUp", c.tensile_strength, &c.tensile_strength, nullptr));
   PetscCall(PetscOptionsReal(name("fracture_energy"), "Joint fracture energy Gf (J/m^2)", "FDemSetUp", c.fracture_energy, &c.fracture_energy, nullptr));
   PetscCall(PetscOptionsReal(name("shear_strength"), "Joint shear strength fs (Pa); 0: shear is an elastic penalty", "FDemSetUp", c.shear_strength, &c.shear_strength, nullptr));
-  c.penalty = 10 * r.youngs_modulus;
-  PetscCall(PetscOptionsReal(name("joint_penalty"), "Joint penalty p (Pa): stiffness p/h per unit area, h = joint length (default 10 E)", "FDemSetUp", c.penalty, &c.penalty, nullptr));
+  // 100 E for breakable joints: 1.3% compliance (decision 2) and the value of the fracture examples (decision 4).
+  c.penalty = (c.fracture() ? 100 : 10) * r.youngs_modulus;
+  PetscCall(PetscOptionsReal(name("joint_penalty"), "Joint penalty p (Pa): stiffness p/h per unit area, h = joint length (default 100 E with ft and Gf, else 10 E)", "FDemSetUp", c.penalty, &c.penalty, nullptr));
   PetscCall(PetscOptionsReal(name("softening_a"), "Softening curve a of z(D) (-)", "FDemSetUp", c.curve.a, &c.curve.a, nullptr));
   PetscCall(PetscOptionsReal(name("softening_b"), "Softening curve b of z(D) (-)", "FDemSetUp", c.curve.b, &c.curve.b, nullptr));
   PetscCall(PetscOptionsReal(name("softening_c"), "Softening curve c of z(D) (-)", "FDemSetUp", c.curve.c, &c.curve.c, nullptr));

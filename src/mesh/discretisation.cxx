@@ -272,6 +272,7 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     J.trial.insert(J.trial.end(), {0.0, 0.0});
     J.trial_release.insert(J.trial_release.end(), {0.0, 0.0});
     J.released.push_back(0.0);
+    J.dissipated.push_back(0.0);
   }
   // Free edges of owned cells, as far as the mesh says (METHOD Sec. 5: only a
   // cell with a free face can touch anything): on the mesh boundary or against
@@ -315,6 +316,19 @@ PetscErrorCode BuildDiscretisation(FDem fd)
   for (char o : J.owned) nj += o;
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &nj, 1, MPIU_INT, MPI_SUM, comm));
   fd->n_joints_global = nj;
+  // A joint longer than its region's largest_joint_length() would store more than Gf before
+  // its peak and have no softening branch left (decision 4): refuse the mesh or the penalty.
+  std::vector<PetscReal> longest(fd->regions.size(), 0.0);
+  for (PetscInt j = 0; j < J.size(); ++j) longest[J.region[j]] = std::max(longest[J.region[j]], 2.0 * J.area[j] / fd->thickness);
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, longest.data(), (PetscMPIInt)longest.size(), MPIU_REAL, MPIU_MAX, comm));
+  for (size_t r = 0; r < fd->regions.size(); ++r) {
+    const kernels::CohesiveProperties &c = fd->regions[r].cohesive;
+    const char                        *n = fd->regions[r].name.c_str();
+    PetscCheck(!c.fracture() || longest[r] < c.largest_joint_length(), comm, PETSC_ERR_USER_INPUT,
+               "Region '%s' has joints up to %g m long, but with its joint penalty %g Pa a joint longer than %g m stores more than its fracture energy "
+               "before the peak: refine the mesh or raise -fdem_%s_joint_penalty above %g Pa",
+               n, (double)longest[r], (double)c.penalty, (double)c.largest_joint_length(), n, (double)(c.penalty * longest[r] / c.largest_joint_length()));
+  }
 
   // Boundary constraints, marked on local nodes then combined over ranks (MAX),
   // so a shared vertex learns of a clamped face it does not see itself.

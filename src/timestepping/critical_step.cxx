@@ -105,8 +105,9 @@ PetscReal DefaultTimeStepFraction(FDem fd, const char **why)
   if (fraction <= 0) {
     bool can_break = false;
     for (auto &r : fd->regions) can_break = can_break || (r.discretisation == Discretisation::fdem && r.cohesive.fracture());
-    // Cracking joints ring at the highest mesh frequency and gain energy at 0.9 (decision 17).
-    fraction = can_break ? 0.45 : 0.9;
+    // Cracking joints ring at the highest mesh frequency; at 0.35 the damage they take and the
+    // energy balance of a ringing damaged plate stay within 8% and 1% of the converged run (decision 17).
+    fraction = can_break ? 0.35 : 0.9;
     reason   = can_break ? "default with breakable joints" : "default without breakable joints";
   }
   if (why) *why = reason;

@@ -29,7 +29,7 @@ def default_step(stdout):
     return float(m.group(1)), float(m.group(2)), float(taken.group(1))
 
 
-for opts, expect in [(base, 0.9), (["-options_file", "examples/bar-spall/bar-spall.opts", "-fdem_output_interval", "0"], 0.45)]:
+for opts, expect in [(base, 0.9), (["-options_file", "examples/bar-spall/bar-spall.opts", "-fdem_output_interval", "0"], 0.35)]:
     p, _ = T.run(opts + ["-ts_max_steps", "1", "-fdem_progress_interval", "1"])
     reported, fraction, taken = default_step(p.stdout)
     dtc_case = float(re.search(r"critical time step ([0-9.e+-]+) s", p.stdout).group(1))

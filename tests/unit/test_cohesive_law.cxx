@@ -114,11 +114,12 @@ TEST(JointScales, PeakOpeningAndFractureEnergy)
     EXPECT_NEAR(j.stiffness, kPenalty / kH, 4 * eps * kPenalty / kH);
     EXPECT_NEAR(j.delta_p, 2.0 * kH * kFt / kPenalty, 4 * eps * j.delta_p);
     EXPECT_NEAR(j.slip_p, 2.0 * kH * kFs / kPenalty, 4 * eps * j.slip_p);
-    // Area under the softening branch is Gf, with the integral computed for this curve (1e-14:
-    // a few roundings plus the subtraction delta_c - delta_p, which loses < 1 digit here).
-    const double I = softening_integral(1.0, s);
-    EXPECT_NEAR(kFt * (j.delta_c - j.delta_p) * I, kGf, 1e-14 * kGf);
-    EXPECT_NEAR(kFs * (j.slip_c - j.slip_p) * I, kGf, 1e-14 * kGf);
+    // Pre-peak work 2/3 ft delta_p plus the area under the softening branch is Gf (decision 4),
+    // with int_0^1 z from an independent Simpson rule (40000 panels, 1e-15 relative, see
+    // IntegralMatchesHighResolutionSimpson); softening_integral agrees with it to 1e-12, so 2e-12.
+    const double I = simpson_z(1.0, s, 40000);
+    EXPECT_NEAR(2.0 / 3.0 * kFt * j.delta_p + kFt * (j.delta_c - j.delta_p) * I, kGf, 2e-12 * kGf);
+    EXPECT_NEAR(2.0 / 3.0 * kFs * j.slip_p + kFs * (j.slip_c - j.slip_p) * I, kGf, 2e-12 * kGf);
     // Initial normal stiffness of the law, 2 ft / delta_p, is the penalty stiffness p/h (4 eps).
     EXPECT_NEAR(2.0 * kFt / j.delta_p, j.stiffness, 4 * eps * j.stiffness);
     // METHOD: with glass values delta_c is well under a micrometre.
@@ -218,22 +219,59 @@ TEST(JointTraction, DamageIsIrreversibleAndReloadingNeverRegainsStrength)
   }
 }
 
-// A broken point carries no tension and no shear; in compression it keeps the
-// penalty 2 ft delta/delta_p (the faces must not pass through each other while
-// the joint's other point still holds and contact is not yet active).
+// A broken point carries no tension and no shear; in compression it presses on the
+// penalty 2 ft/delta_p (the faces must not pass through each other while the joint's other
+// point still holds and contact is not yet active), reached smoothly from the zero slope of
+// the tensile side (no kink at zero opening, decision 17).
 TEST(JointTraction, BrokenPointCarriesNoTensionNorShear)
 {
   const CohesiveProperties m = glass(SofteningCurve{}, kFs);
   const JointScales j        = joint_scales(m, kH);
-  for (double delta : {-j.delta_p, -0.3 * j.delta_p, 0.0, 0.5 * j.delta_p, 2 * j.delta_c})
+  for (double delta : {0.0, 0.5 * j.delta_p, 2 * j.delta_c})
     for (double slip : {0.0, 0.5 * j.slip_p, -0.5 * j.slip_p}) {
       const JointTraction t = joint_traction(delta, slip, 1.0, m, j);
-      const double expect = delta < 0 ? 2.0 * kFt * delta / j.delta_p : 0.0;
-      EXPECT_NEAR(t.normal, expect, 4 * eps * kFt); // same formula as the intact compressive branch
+      EXPECT_EQ(t.normal, 0.0);
       EXPECT_EQ(t.shear, 0.0);
-      EXPECT_NEAR(t.energy, delta < 0 ? kFt * delta * delta / j.delta_p : 0.0, 4 * eps * kFt * j.delta_p);
+      EXPECT_EQ(t.energy, 0.0);
       EXPECT_EQ(t.damage, 1.0);
     }
+  for (double slip : {0.0, 0.5 * j.slip_p}) {
+    const JointTraction t = joint_traction(-j.delta_p, slip, 1.0, m, j);
+    EXPECT_LT(t.normal, 0.0);
+    EXPECT_EQ(t.shear, 0.0);
+    EXPECT_GT(t.energy, 0.0);
+  }
+}
+
+// The compressive branch of a damaged or broken point starts with the slope of its tensile
+// side, k_t = 2 z(D) ft/delta_e (0 when broken), and stiffens to the penalty k_c = 2 ft/delta_p
+// within a few delta_p; its energy is the integral of the traction.
+TEST(JointTraction, PressedDamagedPointHasNoKinkAtZeroOpening)
+{
+  for (const SofteningCurve &s : kCurves) {
+    const CohesiveProperties m = glass(s);
+    const JointScales j        = joint_scales(m, kH);
+    const double kc = 2 * kFt / j.delta_p;
+    for (double Dc : {0.0, 0.3, 0.8, 1.0}) {
+      const double kt = Dc < 1 ? 2 * softening_z(Dc, s) * kFt / envelope_opening(Dc, j) : 0.0;
+      auto sigma = [&](double d) { return joint_traction(d, 0, Dc, m, j).normal; };
+      // One-sided slopes at zero by differences over 1e-6 delta_p: truncation 1e-6 kc (curvature
+      // kc/delta_p on the pressed side, kt/delta_e on the open side); allow 1e-5 kc.
+      const double h = 1e-6 * j.delta_p;
+      EXPECT_NEAR(-sigma(-h) / h, kt, 1e-5 * kc) << "pressed side, Dc=" << Dc;
+      if (Dc < 1) EXPECT_NEAR(sigma(h) / h, kt, 1e-5 * kc) << "open side, Dc=" << Dc;
+      // Deep in compression the slope is the penalty: the blend decays as exp(delta/delta_p), e^-20 here.
+      const double d = -20 * j.delta_p;
+      EXPECT_NEAR((sigma(d + h) - sigma(d - h)) / (2 * h), kc, 1e-6 * kc) << Dc;
+      // Energy: trapezoid integral of the traction from 0 to -3 delta_p (1e5 panels: error
+      // ~ (3 delta_p)^3 kc/delta_p / (12 n^2) < 1e-10 of the energy), against the code's energy.
+      const int n = 100000;
+      double work = 0;
+      for (int i = 0; i < n; ++i) work += 0.5 * (sigma(-3 * j.delta_p * i / n) + sigma(-3 * j.delta_p * (i + 1) / n)) * (-3 * j.delta_p / n);
+      const double e = joint_traction(-3 * j.delta_p, 0, Dc, m, j).energy;
+      EXPECT_NEAR(e, work, 1e-9 * e) << Dc;
+    }
+  }
 }
 
 // ---------------------------------------------------------------- dissipation
@@ -243,12 +281,12 @@ TEST(JointDissipation, ZeroContinuousIncreasingAndClosedFormWhenBroken)
   for (const SofteningCurve &s : kCurves) {
     const CohesiveProperties m = glass(s);
     const JointScales j        = joint_scales(m, kH);
-    const double G1            = kGf + 2.0 / 3.0 * kFt * j.delta_p;
+    const double G1            = kGf; // the pre-peak energy is part of Gf (decision 4)
     EXPECT_EQ(joint_dissipated_energy(0.0, m, j), 0.0);
     // Right-continuous at 0: G'(0) = ft soft/3 - 2/3 ft z'(0) delta_p < 2 Gf, so G(1e-10) < 1e-9 Gf
     // (plus round-off eps * ft delta_p of the two cancelling pre-peak terms).
     EXPECT_LT(std::abs(joint_dissipated_energy(1e-10, m, j)), 1e-9 * kGf);
-    // Broken: the whole envelope work, Gf plus the pre-peak 2/3 ft delta_p (1e-12 relative).
+    // Broken: the whole envelope work, Gf (1e-12 relative).
     EXPECT_NEAR(joint_dissipated_energy(1.0, m, j), G1, 1e-12 * G1);
     double prev = 0;
     for (int i = 1; i <= 1000; ++i) {
@@ -297,8 +335,99 @@ TEST(JointDissipation, MonotonicOpeningWorkEqualsDissipatedPlusStored)
         ASSERT_NEAR(work, balance, tol) << "step " << i << " delta/dc=" << delta / j.delta_c;
       }
       EXPECT_EQ(committed, 1.0);
-      const double G1 = kGf + 2.0 / 3.0 * kFt * dp;
-      EXPECT_NEAR(work, G1, 2 * trap + 1e-13 * G1); // all the work is dissipated once broken
+      EXPECT_NEAR(work, kGf, 2 * trap + 1e-13 * kGf); // all the work is dissipated once broken, and it is Gf
+    }
+  }
+}
+
+// METHOD Sec. 4: a point pulled apart dissipates Gf per unit area whatever the penalty p and
+// the joint size h, including joints whose pre-peak energy 2/3 ft delta_p = 4 h ft^2/(3 p) is
+// most of Gf (p = 10 E, h = 2 mm: 86%). The work is the trapezoid integral of the traction
+// along a monotonic opening to rupture, committing the damage at every step like the program;
+// it does not use softening_integral or joint_dissipated_energy.
+TEST(JointDissipation, WorkToRuptureIsGfForAnyPenaltyAndSize)
+{
+  for (const SofteningCurve &s : kCurves)
+    for (double p : {10 * 70e9, 100 * 70e9, 1000 * 70e9})
+      for (double h : {0.1e-3, 0.5e-3, 2e-3}) {
+        CohesiveProperties m = glass(s);
+        m.penalty            = p;
+        if (h >= m.largest_joint_length()) continue; // refused at set-up (none of these)
+        const JointScales j = joint_scales(m, h);
+        // 2e5 steps to 1.2 delta_c: trapezoid error ~ (step^2/8) x slope jump at delta_p plus
+        // (length/12) step^2 max|sigma''|, below 1e-7 Gf for these curves (the kink of Y's curve,
+        // c = 6, included); the 1e-3 of the acceptance is far above it.
+        const int n = 200000;
+        const double step = 1.2 * j.delta_c / n;
+        double committed = 0, work = 0, prev = 0;
+        for (int i = 1; i <= n; ++i) {
+          const JointTraction t = joint_traction(i * step, 0, committed, m, j);
+          work += 0.5 * (prev + t.normal) * step;
+          prev      = t.normal;
+          committed = std::max(committed, t.damage);
+        }
+        EXPECT_EQ(committed, 1.0);
+        EXPECT_NEAR(work, kGf, 1e-6 * kGf) << "p/E=" << p / 70e9 << " h=" << h << " a=" << s.a << " c=" << s.c;
+      }
+}
+
+// A joint longer than largest_joint_length() would store Gf before its peak: 3 p Gf/(4 ft^2).
+TEST(JointScales, LargestJointLengthStoresGfBeforeThePeak)
+{
+  const CohesiveProperties m = glass();
+  const double hmax          = m.largest_joint_length();
+  const double dp            = 2 * hmax * kFt / kPenalty; // delta_p of that joint
+  EXPECT_NEAR(2.0 / 3.0 * kFt * dp, kGf, 1e-14 * kGf);
+  EXPECT_NEAR(hmax, 3 * kPenalty * kGf / (4 * kFt * kFt), 1e-15 * hmax);
+}
+
+// Mixed mode (fs > 0): the dissipation depends on the path, so the program accumulates it at
+// every committed step (mixed_mode_dissipation). Along a path that turns from opening to slip,
+// unloads, reloads and breaks, the work of the tractions (trapezoid in the opening and slip
+// increments) must equal the accumulated dissipation plus the stored energy at every step, and
+// all of it is dissipated at the break. The Mode-I closed form G(D) used before misses the
+// shear part; pure opening with fs > 0 gives the closed form.
+TEST(JointDissipation, MixedModePathWorkEqualsAccumulatedDissipationPlusStored)
+{
+  for (const SofteningCurve &s : kCurves) {
+    const CohesiveProperties m = glass(s, kFs);
+    const JointScales j        = joint_scales(m, kH);
+    // Path parameter u in [0, 1]: opening and slip grow with different shapes, with an unload
+    // and reload in the middle (u in [0.4, 0.6]: back to 30% of the path), then on to rupture
+    // (v = 1.2 at u = 1: beyond delta_c and slip_c).
+    auto path = [&](double u, double &delta, double &slip) {
+      const double v = u < 0.4 ? u : (u < 0.5 ? 0.4 - 2.8 * (u - 0.4) : (u < 0.6 ? 0.12 + 2.8 * (u - 0.5) : 0.4 + 2 * (u - 0.6)));
+      delta = 1.1 * j.delta_c * v * v * (1.5 - 0.5 * v);
+      slip  = -0.9 * j.slip_c * std::sqrt(v) * v;
+    };
+    for (int n : {20000, 80000}) {
+      double committed = 0, work = 0, dissipated = 0, d0 = 0, s0 = 0, sig0 = 0, tau0 = 0, worst = 0;
+      for (int i = 1; i <= n; ++i) {
+        double d1, s1;
+        path(double(i) / n, d1, s1);
+        const JointTraction t = joint_traction(d1, s1, committed, m, j);
+        work += 0.5 * (sig0 + t.normal) * (d1 - d0) + 0.5 * (tau0 + t.shear) * (s1 - s0);
+        dissipated += mixed_mode_dissipation(committed, t.damage, d1, s1, m, j);
+        committed = std::max(committed, t.damage);
+        const double stored = joint_traction(d1, s1, committed, m, j).energy;
+        worst = std::max(worst, std::abs(work - dissipated - stored));
+        d0 = d1, s0 = s1, sig0 = t.normal, tau0 = t.shear;
+      }
+      EXPECT_EQ(committed, 1.0);
+      // First order in the step (the path's mix turns within a step): measured 1.5e-5 Gf at
+      // n = 20000 (curve (1.2,1,1)); 1e-4 Gf x 20000/n allows for the other curves and checks
+      // the convergence. (The Mode-I closed form would miss 1.66 J/m^2 = 0.4 Gf of this path.)
+      EXPECT_LT(worst, 1e-4 * kGf * 20000.0 / n) << "a=" << s.a << " n=" << n;
+      EXPECT_GT(dissipated, kGf); // mixed mode needs more than the Mode-I Gf
+    }
+    // Pure opening with fs > 0: the accumulated dissipation is the closed form G(D), step by step.
+    double committed = 0, dissipated = 0;
+    for (int i = 1; i <= 1000; ++i) {
+      const double d = 1.1 * j.delta_c * i / 1000;
+      const JointTraction t = joint_traction(d, 0, committed, m, j);
+      dissipated += mixed_mode_dissipation(committed, t.damage, d, 0, m, j);
+      committed = std::max(committed, t.damage);
+      ASSERT_NEAR(dissipated, joint_dissipated_energy(committed, m, j), 1e-10 * kGf) << i;
     }
   }
 }
