@@ -90,6 +90,10 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
     if constexpr (kEnergy) if (J.owned[j]) acc->joint_elastic += r.energy;
     J.trial[2 * j]     = r.damage[0];
     J.trial[2 * j + 1] = r.damage[1];
+    if (J.mixed_mode) {
+      PetscReal *g = &J.gap_trial[4 * j];
+      g[0] = r.opening[0], g[1] = r.slip[0], g[2] = r.opening[1], g[3] = r.slip[1];
+    }
     if (r.damage[0] >= 1.0 || r.damage[1] >= 1.0) // rare: a point is or becomes broken
       for (int i = 0; i < 2; ++i) J.trial_release[2 * j + i] = kernels::joint_break_release(r, i, D[i], J.area[j], regions[J.region[j]].cohesive, J.scales[j]);
     for (int i = 0; i < 4; ++i) {
@@ -99,18 +103,19 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
   }
 }
 
-// With fs > 0 the dissipation depends on the path (decision 5): add what this accepted
-// step's damage growth dissipated, from the committed damage to the trial one at the
-// accepted positions u (before CommitDamage raises the committed damage).
-void accumulate_mixed_mode_dissipation(FDem fd, const PetscScalar *u, PetscInt j)
+// With fs > 0 the dissipation depends on the path (decision 5): add what the points of joint
+// j whose damage grows from D to D1 dissipated in this accepted step, which ends at the
+// opening and slip gap1 (4 values), and make gap1 the committed gap. Before D is raised.
+inline void add_mixed_mode_dissipation(FDem fd, PetscInt j, const PetscReal D1[2], const PetscReal gap1[4])
 {
-  Joints                            &J = fd->joints;
-  const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
-  const PetscReal                   *D = &J.damage[2 * j];
-  kernels::Vec2                      x[4], f[4];
-  gather_joint(J, u, j, x);
-  const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(x, J.area[j], D, m, J.scales[j], f);
-  for (int i = 0; i < 2; ++i) J.dissipated[j] += J.area[j] * kernels::mixed_mode_dissipation(D[i], r.damage[i], r.opening[i], r.slip[i], m, J.scales[j]);
+  Joints                            &J  = fd->joints;
+  const kernels::CohesiveProperties &m  = fd->regions[J.region[j]].cohesive;
+  const PetscReal                   *D  = &J.damage[2 * j];
+  PetscReal                         *g0 = &J.gap_committed[4 * j];
+  if (m.shear_strength > 0)
+    for (int i = 0; i < 2; ++i)
+      if (D[i] < 1.0) J.dissipated[j] += J.area[j] * kernels::mixed_mode_step_dissipation(g0[2 * i], g0[2 * i + 1], gap1[2 * i], gap1[2 * i + 1], D[i], D1[i], m, J.scales[j]);
+  for (int k = 0; k < 4; ++k) g0[k] = gap1[k];
 }
 
 } // namespace
@@ -152,14 +157,11 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
   PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
   const PetscInt nj = J.size();
   if (local_positions_current) { // the last force evaluation computed the trial damage here
-    const PetscScalar *u = nullptr;
+    if (J.mixed_mode)
+      for (PetscInt j = 0; j < nj; ++j) add_mixed_mode_dissipation(fd, j, &J.trial[2 * j], &J.gap_trial[4 * j]);
     for (PetscInt j = 0; j < nj; ++j) {
       PetscReal       *D = &J.damage[2 * j];
       const PetscReal *T = &J.trial[2 * j];
-      if ((T[0] > D[0] || T[1] > D[1]) && fd->regions[J.region[j]].cohesive.shear_strength > 0) { // rare: mixed-mode damage grows
-        if (!u) PetscCall(VecGetArrayRead(Ul, &u));
-        accumulate_mixed_mode_dissipation(fd, u, j);
-      }
       if (T[0] < 1.0 && T[1] < 1.0) { // nearly every joint: no point breaks now
         D[0] = std::max(D[0], T[0]);
         D[1] = std::max(D[1], T[1]);
@@ -176,7 +178,6 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
       }
       J.n_broken += !was_broken && D[0] >= 1.0 && D[1] >= 1.0;
     }
-    if (u) PetscCall(VecRestoreArrayRead(Ul, &u));
     PetscCall(PetscLogEventEnd(EV_Commit, 0, 0, 0, 0));
     PetscFunctionReturn(0);
   }
@@ -190,9 +191,12 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
     kernels::Vec2 x[4], f[4];
     gather_joint(J, u, j, x);
     const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(x, J.area[j], D, m, J.scales[j], f);
+    if (J.mixed_mode) {
+      const PetscReal gap1[4] = {r.opening[0], r.slip[0], r.opening[1], r.slip[1]};
+      add_mixed_mode_dissipation(fd, j, r.damage, gap1);
+    }
     for (int i = 0; i < 2; ++i) {
       J.released[j] += kernels::joint_break_release(r, i, D[i], J.area[j], m, J.scales[j]);
-      if (m.shear_strength > 0) J.dissipated[j] += J.area[j] * kernels::mixed_mode_dissipation(D[i], r.damage[i], r.opening[i], r.slip[i], m, J.scales[j]);
       D[i] = std::max(D[i], r.damage[i]);
     }
   }

@@ -68,7 +68,12 @@ struct Joints {
   std::vector<PetscReal> trial;      // trial damage of the last force evaluation, 2 per joint
   std::vector<PetscReal> trial_release; // elastic shear energy a point lets go if it breaks at that evaluation (J), 2 per joint
   std::vector<PetscReal> released;   // elastic shear energy let go by broken points (J, dissipated), per joint
-  std::vector<PetscReal> dissipated; // with fs > 0: energy dissipated by damage growth, accumulated per step (J), per joint (decision 5)
+  // With fs > 0 in some region (decision 5): dissipation accumulated step by step, and the
+  // opening and slip of both points at the last force evaluation and at the last accepted step.
+  bool                   mixed_mode = false;
+  std::vector<PetscReal> dissipated;    // J, per joint
+  std::vector<PetscReal> gap_trial;     // delta0 s0 delta1 s1, 4 per joint
+  std::vector<PetscReal> gap_committed; // same, at the last accepted step
   std::vector<char>      owned;      // this rank owns the face
   std::vector<PetscReal> force;      // forces on A0 A1 B0 B1 of the last evaluation, 8 per joint
   PetscInt n_broken = 0;             // joints with both points broken, kept by CommitDamage

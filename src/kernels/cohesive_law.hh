@@ -217,65 +217,22 @@ inline double joint_dissipated_energy(double D, const CohesiveProperties &m, con
   return 2.0 / 3.0 * ft * j.delta_p + ft * soft * softening_integral(D, m.curve) - 2.0 / 3.0 * softening_z(D, m.curve) * ft * de;
 }
 
-// dz/dD of softening_z.
-inline double softening_dz(double D, const SofteningCurve &s)
+// Energy per unit area a mixed-mode point (fs > 0) dissipates in one accepted step in which
+// its damage grows from D0 to D1, moving from (delta0, slip0) to (delta1, slip1): the work
+// of its tractions over the step, trapezoidal in the opening and slip increments as central
+// differences integrate it, minus the change of its recoverable energy. The traction at the
+// start is the one of the previous step (damage D0), at the end the one of this step's force
+// evaluation (trial damage D1). The mixed-mode law has no closed form in D alone: the
+// dissipation depends on the path (decision 5). For pure opening it converges to
+// joint_dissipated_energy(D1) - joint_dissipated_energy(D0) as the step shrinks.
+inline double mixed_mode_step_dissipation(double delta0, double slip0, double delta1, double slip1, double D0, double D1, const CohesiveProperties &m,
+                                          const JointScales &j)
 {
-  const double ab = s.a + s.b, k = (ab - 1.0) / ab, q = (s.a + s.c * s.b) / (ab * (1.0 - ab));
-  const double e = std::exp(q * D), Q = s.a * (1.0 - D) + s.b * std::pow(1.0 - D, s.c);
-  return -k * q * e * Q - (1.0 - k * e) * (s.a + s.b * s.c * std::pow(1.0 - D, s.c - 1.0));
-}
-
-// -d(energy)/dD at fixed opening and slip: the rate at which damage growth dissipates.
-// With the energy of joint_traction (at damage D < 1, delta <= delta_e, |slip| <= slip_e):
-//   tension   ft [-z' de B(r) + z (dc - dp)(r^2 - 2/3 r^3)],  B(r) = r^2 - r^3/3, r = delta/de
-//   pressed   the closed-crack energy through its k_t = 2 z ft/de
-//   shear     as tension with fs, slip_e, r = |slip|/slip_e (fs > 0 only)
-inline double damage_release_rate(double delta, double slip, double D, const CohesiveProperties &m, const JointScales &j)
-{
-  const double z = softening_z(D, m.curve), dz = softening_dz(D, m.curve);
-  const double soft_n = j.delta_c - j.delta_p, de = j.delta_p + D * soft_n, ft = m.tensile_strength;
-  double rate;
-  if (delta >= 0) {
-    const double r = delta / de;
-    rate = ft * (-dz * de * bond_shape_energy(r) + z * soft_n * r * r * (1.0 - 2.0 / 3.0 * r));
-  } else {
-    const double x = delta * j.inv_delta_p, em1x = std::abs(x) < 1e-3 ? x * x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0))) : std::expm1(x) - x;
-    rate = -j.delta_p * j.delta_p * em1x * 2.0 * ft * (dz * de - z * soft_n) / (de * de);
-  }
-  if (m.shear_strength > 0) {
-    const double soft_s = j.slip_c - j.slip_p, se = j.slip_p + D * soft_s, r = std::abs(slip) / se;
-    rate += m.shear_strength * (-dz * se * bond_shape_energy(r) + z * soft_s * r * r * (1.0 - 2.0 / 3.0 * r));
-  }
-  return rate;
-}
-
-// Energy per unit area a point dissipates while its damage grows from D0 to D1 in one
-// step ending at (delta1, slip1) on the envelope: the integral of damage_release_rate
-// along the envelope from D0 to D1, the path taken in the direction of the end point's
-// (Dn, Ds) (a component that is not softening keeps its end value). Exact for a fixed
-// mix, whatever the step; for a turning mix its error is of the order of the turn in the
-// step. Pure opening gives joint_dissipated_energy(D1) - joint_dissipated_energy(D0).
-// The mixed-mode law has no closed form in D alone: the dissipation depends on the path
-// (decision 5), so it is accumulated step by step.
-inline double mixed_mode_dissipation(double D0, double D1, double delta1, double slip1, const CohesiveProperties &m, const JointScales &j)
-{
-  if (!m.fracture() || D1 <= D0) return 0.0;
-  D1 = std::min(D1, 1.0);
-  const double soft_n = j.delta_c - j.delta_p;
-  const double Dn = delta1 > j.delta_p ? (delta1 - j.delta_p) / soft_n : 0.0;
-  const double Ds = m.shear_strength > 0 && std::abs(slip1) > j.slip_p ? (std::abs(slip1) - j.slip_p) / (j.slip_c - j.slip_p) : 0.0;
-  const double R  = std::sqrt(Dn * Dn + Ds * Ds);
-  const double cn = R > 0 ? Dn / R : 0.0, cs = R > 0 ? Ds / R : 0.0;
-  auto rate = [&](double D) {
-    const double delta = Dn > 0 ? j.delta_p + cn * D * soft_n : delta1;
-    const double slip  = Ds > 0 ? j.slip_p + cs * D * (j.slip_c - j.slip_p) : std::abs(slip1);
-    return damage_release_rate(delta, slip, D, m, j);
-  };
-  // 8 panels of the 20-point rule, as softening_integral.
-  const int n   = 8;
-  double    sum = 0;
-  for (int p = 0; p < n; ++p) sum += gauss_legendre_20(rate, D0 + (D1 - D0) * p / n, D0 + (D1 - D0) * (p + 1) / n);
-  return sum;
+  if (D1 <= D0) return 0.0;
+  const JointTraction t0 = joint_traction(delta0, slip0, D0, m, j);
+  const JointTraction t1 = joint_traction(delta1, slip1, D0, m, j); // damage D1 = t1.damage
+  const double        e1 = joint_traction(delta1, slip1, D1, m, j).energy;
+  return 0.5 * (t0.normal + t1.normal) * (delta1 - delta0) + 0.5 * (t0.shear + t1.shear) * (slip1 - slip0) - (e1 - t0.energy);
 }
 
 } // namespace fdem::kernels

@@ -312,6 +312,11 @@ PetscErrorCode BuildDiscretisation(FDem fd)
     for (int d = 0; d < kDim; ++d) J.Xref[kDim * i + d] = fd->node_X[kDim * J.nodes[i] + d];
   }
   J.force.assign(8 * J.size(), 0.0);
+  for (auto &r : fd->regions) J.mixed_mode = J.mixed_mode || (r.cohesive.fracture() && r.cohesive.shear_strength > 0);
+  if (J.mixed_mode) { // the reference state: coincident faces
+    J.gap_trial.assign(4 * J.size(), 0.0);
+    J.gap_committed.assign(4 * J.size(), 0.0);
+  }
   PetscInt nj = 0;
   for (char o : J.owned) nj += o;
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &nj, 1, MPIU_INT, MPI_SUM, comm));

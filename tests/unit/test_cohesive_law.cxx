@@ -382,12 +382,14 @@ TEST(JointScales, LargestJointLengthStoresGfBeforeThePeak)
 }
 
 // Mixed mode (fs > 0): the dissipation depends on the path, so the program accumulates it at
-// every committed step (mixed_mode_dissipation). Along a path that turns from opening to slip,
-// unloads, reloads and breaks, the work of the tractions (trapezoid in the opening and slip
-// increments) must equal the accumulated dissipation plus the stored energy at every step, and
-// all of it is dissipated at the break. The Mode-I closed form G(D) used before misses the
-// shear part; pure opening with fs > 0 gives the closed form.
-TEST(JointDissipation, MixedModePathWorkEqualsAccumulatedDissipationPlusStored)
+// every accepted step (mixed_mode_step_dissipation: trapezoidal work minus the change of the
+// stored energy). A path that turns from opening to slip, unloads, reloads and breaks is
+// followed with coarse steps, as the program would, and the accumulated dissipation plus the
+// stored energy is compared with the work of the tractions integrated independently on a
+// path 80 times finer (committing the damage at every fine step); once broken, all the work
+// must have been dissipated. The Mode-I closed form G(D), used before, misses the shear part
+// (0.38-0.42 Gf on this path). Pure opening with fs > 0 follows the closed form.
+TEST(JointDissipation, MixedModePathDissipationIsTheWorkDone)
 {
   for (const SofteningCurve &s : kCurves) {
     const CohesiveProperties m = glass(s, kFs);
@@ -400,34 +402,49 @@ TEST(JointDissipation, MixedModePathWorkEqualsAccumulatedDissipationPlusStored)
       delta = 1.1 * j.delta_c * v * v * (1.5 - 0.5 * v);
       slip  = -0.9 * j.slip_c * std::sqrt(v) * v;
     };
-    for (int n : {20000, 80000}) {
-      double committed = 0, work = 0, dissipated = 0, d0 = 0, s0 = 0, sig0 = 0, tau0 = 0, worst = 0;
+    // The work, by the trapezoid rule on 160000 steps (second order: ~1e-10 Gf, from the
+    // convergence of the coarse runs below).
+    const int nf = 160000;
+    std::vector<double> work(nf + 1, 0.0);
+    {
+      double committed = 0, d0 = 0, s0 = 0, sig0 = 0, tau0 = 0;
+      for (int i = 1; i <= nf; ++i) {
+        double d1, s1;
+        path(double(i) / nf, d1, s1);
+        const JointTraction t = joint_traction(d1, s1, committed, m, j);
+        work[i]   = work[i - 1] + 0.5 * (sig0 + t.normal) * (d1 - d0) + 0.5 * (tau0 + t.shear) * (s1 - s0);
+        committed = std::max(committed, t.damage);
+        d0 = d1, s0 = s1, sig0 = t.normal, tau0 = t.shear;
+      }
+    }
+    for (int n : {2000, 8000}) {
+      double committed = 0, dissipated = 0, d0 = 0, s0 = 0, worst = 0;
       for (int i = 1; i <= n; ++i) {
         double d1, s1;
         path(double(i) / n, d1, s1);
-        const JointTraction t = joint_traction(d1, s1, committed, m, j);
-        work += 0.5 * (sig0 + t.normal) * (d1 - d0) + 0.5 * (tau0 + t.shear) * (s1 - s0);
-        dissipated += mixed_mode_dissipation(committed, t.damage, d1, s1, m, j);
-        committed = std::max(committed, t.damage);
+        const double D1 = joint_traction(d1, s1, committed, m, j).damage;
+        dissipated += mixed_mode_step_dissipation(d0, s0, d1, s1, committed, D1, m, j);
+        committed = D1;
         const double stored = joint_traction(d1, s1, committed, m, j).energy;
-        worst = std::max(worst, std::abs(work - dissipated - stored));
-        d0 = d1, s0 = s1, sig0 = t.normal, tau0 = t.shear;
+        worst = std::max(worst, std::abs(work[i * (nf / n)] - dissipated - stored));
+        d0 = d1, s0 = s1;
       }
       EXPECT_EQ(committed, 1.0);
-      // First order in the step (the path's mix turns within a step): measured 1.5e-5 Gf at
-      // n = 20000 (curve (1.2,1,1)); 1e-4 Gf x 20000/n allows for the other curves and checks
-      // the convergence. (The Mode-I closed form would miss 1.66 J/m^2 = 0.4 Gf of this path.)
-      EXPECT_LT(worst, 1e-4 * kGf * 20000.0 / n) << "a=" << s.a << " n=" << n;
-      EXPECT_GT(dissipated, kGf); // mixed mode needs more than the Mode-I Gf
+      // Second order in the coarse step: measured 0.6-2.1e-6 Gf at n = 2000, 1/16 of that at
+      // 8000; 1e-5 Gf x (2000/n)^2 bounds both and checks the order.
+      const double tol = 1e-5 * kGf * (2000.0 / n) * (2000.0 / n);
+      EXPECT_LT(worst, tol) << "a=" << s.a << " n=" << n;
+      EXPECT_NEAR(dissipated, work[nf], tol) << "a=" << s.a << " n=" << n;
+      EXPECT_GT(dissipated, 1.3 * kGf) << "a=" << s.a; // 1.38-1.42 Gf; the Mode-I closed form gives Gf at D = 1
     }
-    // Pure opening with fs > 0: the accumulated dissipation is the closed form G(D), step by step.
-    double committed = 0, dissipated = 0;
+    // Pure opening with fs > 0: the accumulated dissipation follows the closed form G(D)
+    // (1000 steps to 1.1 delta_c: measured 0.9-2.8e-7 Gf at the break; 1e-5 Gf all along).
+    double committed = 0, dissipated = 0, d0 = 0;
     for (int i = 1; i <= 1000; ++i) {
-      const double d = 1.1 * j.delta_c * i / 1000;
-      const JointTraction t = joint_traction(d, 0, committed, m, j);
-      dissipated += mixed_mode_dissipation(committed, t.damage, d, 0, m, j);
-      committed = std::max(committed, t.damage);
-      ASSERT_NEAR(dissipated, joint_dissipated_energy(committed, m, j), 1e-10 * kGf) << i;
+      const double d = 1.1 * j.delta_c * i / 1000, D1 = joint_traction(d, 0, committed, m, j).damage;
+      dissipated += mixed_mode_step_dissipation(d0, 0, d, 0, committed, D1, m, j);
+      committed = D1, d0 = d;
+      ASSERT_NEAR(dissipated, joint_dissipated_energy(committed, m, j), 1e-5 * kGf) << i;
     }
   }
 }
