@@ -7,7 +7,10 @@
 // current envelope point (delta_e, z(D) ft):
 //   sigma = z(D) ft g(delta/delta_e),  g(r) = 2r - r^2,  delta_e = delta_p + D (delta_c - delta_p)
 // which is continuous with the pre-peak branch at D = 0 and never exceeds
-// z(D) ft, so a damaged joint never regains strength.
+// z(D) ft, so a damaged joint never regains strength. Pressed, a damaged point
+// stiffens smoothly from that slope at zero to the penalty (closed_crack, decision 3).
+// delta_c - delta_p = (Gf - 2/3 ft delta_p)/(ft int z): a broken point has dissipated
+// exactly Gf (decision 4).
 #pragma once
 #include <algorithm>
 #include <cmath>
