@@ -95,6 +95,10 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
     if constexpr (kEnergy) if (J.owned[j]) acc->joint_elastic += r.energy;
     J.trial[2 * j]     = r.damage[0];
     J.trial[2 * j + 1] = r.damage[1];
+    if (J.mixed_mode) {
+      PetscReal *g = &J.gap_trial[4 * j];
+      g[0] = r.opening[0], g[1] = r.slip[0], g[2] = r.opening[1], g[3] = r.slip[1];
+    }
     if (r.damage[0] >= 1.0 || r.damage[1] >= 1.0) // rare: a point is or becomes broken
       for (int i = 0; i < 2; ++i) J.trial_release[2 * j + i] = kernels::joint_break_release(r, i, D[i], J.area[j], regions[J.region[j]].cohesive, J.scales[j]);
     for (int i = 0; i < 4; ++i) {
@@ -102,6 +106,21 @@ void joint_loop(FDem fd, const PetscScalar *__restrict u, PetscScalar *__restric
       out[2 * i + 1] = fj[i].y();
     }
   }
+}
+
+// With fs > 0 the dissipation depends on the path (decision 5): add what the points of joint
+// j whose damage grows from D to D1 dissipated in this accepted step, which ends at the
+// opening and slip gap1 (4 values), and make gap1 the committed gap. Before D is raised.
+inline void add_mixed_mode_dissipation(FDem fd, PetscInt j, const PetscReal D1[2], const PetscReal gap1[4])
+{
+  Joints                            &J  = fd->joints;
+  const kernels::CohesiveProperties &m  = fd->regions[J.region[j]].cohesive;
+  const PetscReal                   *D  = &J.damage[2 * j];
+  PetscReal                         *g0 = &J.gap_committed[4 * j];
+  if (m.shear_strength > 0)
+    for (int i = 0; i < 2; ++i)
+      if (D[i] < 1.0) J.dissipated[j] += J.area[j] * kernels::mixed_mode_step_dissipation(g0[2 * i], g0[2 * i + 1], gap1[2 * i], gap1[2 * i + 1], D[i], D1[i], m, J.scales[j]);
+  for (int k = 0; k < 4; ++k) g0[k] = gap1[k];
 }
 
 } // namespace
@@ -143,6 +162,8 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
   PetscCall(PetscLogEventBegin(EV_Commit, 0, 0, 0, 0));
   const PetscInt nj = J.size();
   if (local_positions_current) { // the last force evaluation computed the trial damage here
+    if (J.mixed_mode)
+      for (PetscInt j = 0; j < nj; ++j) add_mixed_mode_dissipation(fd, j, &J.trial[2 * j], &J.gap_trial[4 * j]);
     for (PetscInt j = 0; j < nj; ++j) {
       PetscReal       *D = &J.damage[2 * j];
       const PetscReal *T = &J.trial[2 * j];
@@ -175,6 +196,10 @@ PetscErrorCode CommitDamage(FDem fd, Vec U, bool local_positions_current)
     kernels::Vec2 edge, gap[2], f[4];
     gather_joint(J, u, j, edge, gap);
     const kernels::Joint2DResult r = kernels::joint_forces_2d<false>(edge, gap, J.area[j], D, m, J.scales[j], f);
+    if (J.mixed_mode) {
+      const PetscReal gap1[4] = {r.opening[0], r.slip[0], r.opening[1], r.slip[1]};
+      add_mixed_mode_dissipation(fd, j, r.damage, gap1);
+    }
     for (int i = 0; i < 2; ++i) {
       J.released[j] += kernels::joint_break_release(r, i, D[i], J.area[j], m, J.scales[j]);
       D[i] = std::max(D[i], r.damage[i]);
@@ -194,6 +219,7 @@ PetscReal JointDissipatedEnergy(FDem fd, PetscInt j)
 {
   const Joints                      &J = fd->joints;
   const kernels::CohesiveProperties &m = fd->regions[J.region[j]].cohesive;
+  if (m.shear_strength > 0) return J.dissipated[j]; // path-dependent: accumulated by CommitDamage (decision 5)
   return J.area[j] * (kernels::joint_dissipated_energy(J.damage[2 * j], m, J.scales[j]) + kernels::joint_dissipated_energy(J.damage[2 * j + 1], m, J.scales[j])) +
          J.released[j];
 }

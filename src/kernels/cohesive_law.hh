@@ -7,7 +7,10 @@
 // current envelope point (delta_e, z(D) ft):
 //   sigma = z(D) ft g(delta/delta_e),  g(r) = 2r - r^2,  delta_e = delta_p + D (delta_c - delta_p)
 // which is continuous with the pre-peak branch at D = 0 and never exceeds
-// z(D) ft, so a damaged joint never regains strength.
+// z(D) ft, so a damaged joint never regains strength. Pressed, a damaged point
+// stiffens smoothly from that slope at zero to the penalty (closed_crack, decision 3).
+// delta_c - delta_p = (Gf - 2/3 ft delta_p)/(ft int z): a broken point has dissipated
+// exactly Gf (decision 4).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -27,17 +30,23 @@ inline double softening_z(double D, const SofteningCurve &s)
   return (1.0 - (ab - 1.0) / ab * e) * (s.a * (1.0 - D) + s.b * std::pow(1.0 - D, s.c));
 }
 
-// Gauss-Legendre rule of 20 points on [0,1]-mapped intervals; z is smooth.
-inline double gauss_integral_z(double D0, double D1, const SofteningCurve &s)
+// 20-point Gauss-Legendre rule on [x0, x1] for a smooth f (z and the damage release rate).
+template <class F>
+inline double gauss_legendre_20(F &&f, double x0, double x1)
 {
   static const double xg[10] = {0.0765265211334973, 0.2277858511416451, 0.3737060887154195, 0.5108670019508271, 0.6360536807265150,
                                 0.7463319064601508, 0.8391169718222188, 0.9122344282513259, 0.9639719272779138, 0.9931285991850949};
   static const double wg[10] = {0.1527533871307258, 0.1491729864726037, 0.1420961093183820, 0.1316886384491766, 0.1181945319615184,
                                 0.1019301198172404, 0.0832767415767048, 0.0626720483341091, 0.0406014298003869, 0.0176140071391521};
-  const double m = 0.5 * (D0 + D1), h = 0.5 * (D1 - D0);
+  const double m = 0.5 * (x0 + x1), h = 0.5 * (x1 - x0);
   double sum = 0;
-  for (int i = 0; i < 10; ++i) sum += wg[i] * (softening_z(m - h * xg[i], s) + softening_z(m + h * xg[i], s));
+  for (int i = 0; i < 10; ++i) sum += wg[i] * (f(m - h * xg[i]) + f(m + h * xg[i]));
   return sum * h;
+}
+
+inline double gauss_integral_z(double D0, double D1, const SofteningCurve &s)
+{
+  return gauss_legendre_20([&](double D) { return softening_z(D, s); }, D0, D1);
 }
 
 // integral_0^D z(D') dD' (composite rule: 8 panels of 20 points, exact to round-off for these curves).
@@ -58,8 +67,13 @@ struct CohesiveProperties {
   SofteningCurve curve;
   double z_integral = 1; // integral_0^1 z dD for `curve`
   bool   fracture() const { return tensile_strength > 0 && fracture_energy > 0; }
-  // delta_c - delta_p such that ft (delta_c - delta_p) int z = Gf (METHOD Sec. 4).
-  double softening_length() const { return fracture_energy / (tensile_strength * z_integral); }
+  // Longest joint whose pre-peak energy 2/3 ft delta_p = 4 h ft^2/(3 p) is below Gf (and
+  // likewise in shear with fs): a longer one would have no softening branch left (decision 4).
+  double largest_joint_length() const
+  {
+    const double s = std::max(tensile_strength, shear_strength);
+    return 3.0 * penalty * fracture_energy / (4.0 * s * s);
+  }
 };
 
 // Opening scales of one joint of size h (its initial length): delta_p = 2 h ft / p.
@@ -70,17 +84,26 @@ struct JointScales {
   double slip_p = 0, slip_c = 0;   // tangential analogues (used only when fs > 0)
 };
 
+// Softening length (delta_c - delta_p) of a branch of strength f and peak opening dp: the
+// pre-peak work 2/3 f dp plus the softening work f (delta_c - delta_p) int z is Gf, so a
+// point pulled apart dissipates exactly Gf per unit area whatever h and p (METHOD Sec. 4,
+// decision 4). Not positive when the joint is too long for its penalty (refused at set-up).
+inline double softening_length(double f, double dp, const CohesiveProperties &m)
+{
+  return (m.fracture_energy - 2.0 / 3.0 * f * dp) / (f * m.z_integral);
+}
+
 inline JointScales joint_scales(const CohesiveProperties &m, double h)
 {
   JointScales j;
   j.stiffness = m.penalty / h;
   if (m.fracture()) {
     j.delta_p = 2.0 * h * m.tensile_strength / m.penalty;
-    j.delta_c = j.delta_p + m.softening_length();
+    j.delta_c = j.delta_p + softening_length(m.tensile_strength, j.delta_p, m);
     j.inv_delta_p = 1.0 / j.delta_p;
     if (m.shear_strength > 0) {
       j.slip_p = 2.0 * h * m.shear_strength / m.penalty;
-      j.slip_c = j.slip_p + m.fracture_energy / (m.shear_strength * m.z_integral);
+      j.slip_c = j.slip_p + softening_length(m.shear_strength, j.slip_p, m);
     }
   }
   return j;
@@ -96,6 +119,24 @@ struct JointTraction {
 // g(r) = 2r - r^2 and its integral r^2 - r^3/3: shape of loading below the envelope.
 inline double bond_shape(double r) { return r * (2.0 - r); }
 inline double bond_shape_energy(double r) { return r * r * (1.0 - r / 3.0); }
+
+// Compressive branch of a damaged or broken point (delta < 0): the faces press on the
+// penalty k_c = 2 ft/delta_p, but the tensile side has the smaller slope k_t = 2 z(D) ft/delta_e
+// at zero (0 when broken). A slope jump there is a kink that central differences do not
+// resolve: each zero crossing of a ringing joint makes an energy error of order (omega dt)^3
+// of its energy, which the damage then ratchets up (decision 17). The slope is blended from
+// k_t to k_c over the opening scale delta_p (the curvature scale of the intact law):
+//   sigma = k_c delta - (k_c - k_t) delta_p (exp(delta/delta_p) - 1),
+// energy = integral of sigma = k_c delta^2/2 - (k_c - k_t) delta_p^2 (exp(x) - 1 - x), x = delta/delta_p.
+inline void closed_crack(double delta, double k_t, const CohesiveProperties &m, const JointScales &j, double &sigma, double &energy)
+{
+  const double k_c = 2.0 * m.tensile_strength * j.inv_delta_p, dk = k_c - k_t, x = delta * j.inv_delta_p;
+  const double em1 = std::expm1(x);
+  // exp(x) - 1 - x without cancellation for small |x| (series to x^4: error < x^5/120).
+  const double em1x = std::abs(x) < 1e-3 ? x * x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0))) : em1 - x;
+  sigma  = k_c * delta - dk * j.delta_p * em1;
+  energy = 0.5 * k_c * delta * delta - dk * j.delta_p * j.delta_p * em1x;
+}
 
 // Traction of one joint integration point for opening delta and slip s,
 // given the committed damage (from accepted steps only).
@@ -115,10 +156,7 @@ inline JointTraction joint_traction(double delta, double slip, double committed_
     // from passing through each other while the joint's other point holds
     // (contact between the two cells starts only when both points are broken).
     t.damage = 1.0;
-    if (delta < 0) {
-      t.normal = 2.0 * m.tensile_strength * delta / j.delta_p;
-      if constexpr (kEnergy) t.energy = m.tensile_strength * delta * delta / j.delta_p;
-    }
+    if (delta < 0) closed_crack(delta, 0.0, m, j, t.normal, t.energy);
     return t;
   }
   const double r0 = delta * j.inv_delta_p;
@@ -140,17 +178,19 @@ inline JointTraction joint_traction(double delta, double slip, double committed_
   double D = Ds > 0 ? std::sqrt(Dn * Dn + Ds * Ds) : Dn;
   D        = std::min(1.0, std::max(D, committed_damage));
   t.damage = D;
-  if (D >= 1.0) return t;
+  if (D >= 1.0) { // breaks now (in mixed mode possibly while pressed): as a broken point
+    if (delta < 0) closed_crack(delta, 0.0, m, j, t.normal, t.energy);
+    return t;
+  }
   const double zD = D > 0 ? softening_z(D, m.curve) : 1.0; // z(0) = 1: skip exp/pow for intact joints
+  const double de = j.delta_p + D * soft_n; // envelope opening for damage D (>= delta)
+  const double sn = zD * m.tensile_strength; // envelope traction
   if (delta < 0) {
-    t.normal = 2.0 * m.tensile_strength * delta / j.delta_p; // compressive penalty
-    t.energy = m.tensile_strength * delta * delta / j.delta_p;
+    closed_crack(delta, 2.0 * sn / de, m, j, t.normal, t.energy); // k_t = sn g'(0)/de
   } else {
-    const double de   = j.delta_p + D * soft_n; // envelope opening for damage D (>= delta)
-    const double se   = zD * m.tensile_strength;
     const double r    = std::min(1.0, delta / de);
-    t.normal = se * bond_shape(r);
-    t.energy = se * de * bond_shape_energy(r);
+    t.normal = sn * bond_shape(r);
+    t.energy = sn * de * bond_shape_energy(r);
   }
   if (m.shear_strength > 0) {
     const double se = j.slip_p + D * (j.slip_c - j.slip_p);
@@ -168,8 +208,8 @@ inline JointTraction joint_traction(double delta, double slip, double committed_
 // Energy per unit area dissipated by a Mode-I joint point with committed damage D:
 // work along the envelope up to delta_e minus what the unloading path returns,
 //   G(D) = 2/3 ft delta_p + ft (delta_c - delta_p) int_0^D z - 2/3 z(D) ft delta_e.
-// G(0) = 0 and G(1) = Gf + 2/3 ft delta_p: the pre-peak energy of a broken joint is
-// dissipated too (it vanishes as p grows; docs/DECISIONS.md).
+// G(0) = 0 and G(1) = Gf: the softening length is shortened by the pre-peak energy
+// (softening_length, decision 4). Without fs it depends on D only (the shear is elastic).
 inline double joint_dissipated_energy(double D, const CohesiveProperties &m, const JointScales &j)
 {
   if (!m.fracture() || D <= 0) return 0.0;
@@ -178,6 +218,24 @@ inline double joint_dissipated_energy(double D, const CohesiveProperties &m, con
   const double soft  = j.delta_c - j.delta_p;
   const double de    = j.delta_p + D * soft;
   return 2.0 / 3.0 * ft * j.delta_p + ft * soft * softening_integral(D, m.curve) - 2.0 / 3.0 * softening_z(D, m.curve) * ft * de;
+}
+
+// Energy per unit area a mixed-mode point (fs > 0) dissipates in one accepted step in which
+// its damage grows from D0 to D1, moving from (delta0, slip0) to (delta1, slip1): the work
+// of its tractions over the step, trapezoidal in the opening and slip increments as central
+// differences integrate it, minus the change of its recoverable energy. The traction at the
+// start is the one of the previous step (damage D0), at the end the one of this step's force
+// evaluation (trial damage D1). The mixed-mode law has no closed form in D alone: the
+// dissipation depends on the path (decision 5). For pure opening it converges to
+// joint_dissipated_energy(D1) - joint_dissipated_energy(D0) as the step shrinks.
+inline double mixed_mode_step_dissipation(double delta0, double slip0, double delta1, double slip1, double D0, double D1, const CohesiveProperties &m,
+                                          const JointScales &j)
+{
+  if (D1 <= D0) return 0.0;
+  const JointTraction t0 = joint_traction(delta0, slip0, D0, m, j);
+  const JointTraction t1 = joint_traction(delta1, slip1, D0, m, j); // damage D1 = t1.damage
+  const double        e1 = joint_traction(delta1, slip1, D1, m, j).energy;
+  return 0.5 * (t0.normal + t1.normal) * (delta1 - delta0) + 0.5 * (t0.shear + t1.shear) * (slip1 - slip0) - (e1 - t0.energy);
 }
 
 } // namespace fdem::kernels
