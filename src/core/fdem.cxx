@@ -519,7 +519,7 @@ PetscErrorCode FDemSetUp(FDem fd)
   if (!fd->dm) {
     if (help && !fd->mesh_file[0]) {
       // -help without a mesh: list the per-region options with a generic name.
-      PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM regions and boundaries (per physical name of the mesh)", "FDem");
+      PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM regions and boundaries (per physical name of the mesh, a space in it spelt _)", "FDem");
       PetscCall(SetRegionsFromOptions(fd, PetscOptionsObject, cells, faces));
       PetscOptionsEnd();
       PetscCall(PetscLogEventEnd(EV_SetUp, 0, 0, 0, 0));
@@ -532,7 +532,7 @@ PetscErrorCode FDemSetUp(FDem fd)
   }
   PetscCall(OptionNamesOfRegions(fd, &cells, &faces));
   PetscCall(PetscPushErrorHandler(FDemOptionErrorHandler, nullptr));
-  PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM regions and boundaries (per physical name of the mesh)", "FDem");
+  PetscOptionsBegin(comm, ((PetscObject)fd)->prefix, "FEM-DEM regions and boundaries (per physical name of the mesh, a space in it spelt _)", "FDem");
   PetscCall(SetRegionsFromOptions(fd, PetscOptionsObject, cells, faces));
   PetscOptionsEnd();
   PetscCall(PetscPopErrorHandler());

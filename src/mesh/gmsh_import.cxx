@@ -195,7 +195,14 @@ PetscErrorCode LoadMesh(FDem fd, DM *serial, std::vector<std::pair<int, std::str
       else params.push_back({kv.substr(0, eq), v});
     }
     if (err.empty() && !params.empty() && !has_suffix(file, ".geo")) err = "-fdem_mesh_parameters sets parameters of a .geo file, but the mesh is a .msh";
-    if (err.empty()) err = gmsh_prepare(file, msh, fd->mesh_size_factor, fd->mesh_size_max, params, cell_names, face_names, &dim);
+    if (err.empty()) {
+      err = gmsh_prepare(file, msh, fd->mesh_size_factor, fd->mesh_size_max, params, cell_names, face_names, &dim);
+      if (!err.empty() && !params.empty() && err.compare(0, 21, "-fdem_mesh_parameters") != 0) {
+        std::string given;
+        for (auto &kv : fd->mesh_parameters) given += (given.empty() ? "" : ",") + kv;
+        err += " (with -fdem_mesh_parameters " + given + ")";
+      }
+    }
     cells = pack(*cell_names);
     faces = pack(*face_names);
   }
