@@ -210,8 +210,11 @@ PetscErrorCode ContactSetFromOptions(FDem fd, PetscOptionItems *PetscOptionsObje
   PetscCall(PetscOptionsReal("-fdem_contact_slip_velocity", "Slip speed below which friction is regularised (viscous) (m/s)", "FDemSetUp", C.slip_velocity_scale, &C.slip_velocity_scale, nullptr));
   PetscCall(PetscOptionsReal("-fdem_contact_buffer", "Detection buffer (Verlet skin); 0: a fifth of the median element size (m)", "FDemSetUp", C.buffer, &C.buffer, nullptr));
   PetscCall(PetscOptionsBool("-fdem_contact_conservative", "Exactly conservative nodal distribution of Munjiza's force (same resultant and torque)", "FDemSetUp", C.conservative, &C.conservative, nullptr));
-  PetscCheck(C.penalty >= 0 && C.friction >= 0 && C.slip_velocity_scale > 0 && C.buffer >= 0, PetscObjectComm((PetscObject)fd), PETSC_ERR_USER_INPUT,
-             "-fdem_contact_penalty, _friction, _buffer must be >= 0 and -fdem_contact_slip_velocity > 0");
+  const MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+  PetscCall(CheckRealOption(comm, "-fdem_contact_penalty", C.penalty, C.penalty >= 0, ">= 0 (Pa; 0: 10 x the largest E)"));
+  PetscCall(CheckRealOption(comm, "-fdem_contact_friction", C.friction, C.friction >= 0, ">= 0"));
+  PetscCall(CheckRealOption(comm, "-fdem_contact_slip_velocity", C.slip_velocity_scale, C.slip_velocity_scale > 0, "positive (m/s)"));
+  PetscCall(CheckRealOption(comm, "-fdem_contact_buffer", C.buffer, C.buffer >= 0, ">= 0 (m; 0: a fifth of the median element size)"));
   PetscFunctionReturn(0);
 }
 
@@ -237,10 +240,12 @@ static PetscErrorCode pair_options(FDem fd, PetscOptionItems *PetscOptionsObject
         PetscCall(PetscSNPrintf(opt, sizeof opt, "-fdem_contact_%s_%s_penalty", A.c_str(), B.c_str()));
         v = C.pair_penalty[a * n + b];
         PetscCall(PetscOptionsReal(opt, "Contact penalty of this region pair (Pa)", "FDemSetUp", v, &v, &set));
+        if (set) PetscCall(CheckRealOption(PetscObjectComm((PetscObject)fd), opt, v, v >= 0, ">= 0 (Pa)"));
         if (set) C.pair_penalty[a * n + b] = C.pair_penalty[b * n + a] = v;
         PetscCall(PetscSNPrintf(opt, sizeof opt, "-fdem_contact_%s_%s_friction", A.c_str(), B.c_str()));
         v = C.pair_friction[a * n + b];
         PetscCall(PetscOptionsReal(opt, "Friction coefficient of this region pair (-)", "FDemSetUp", v, &v, &set));
+        if (set) PetscCall(CheckRealOption(PetscObjectComm((PetscObject)fd), opt, v, v >= 0, ">= 0"));
         if (set) C.pair_friction[a * n + b] = C.pair_friction[b * n + a] = v;
       }
     }

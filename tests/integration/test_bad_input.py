@@ -109,6 +109,7 @@ cases = [
     ("infinite fracture energy", TINY + ["-fdem_plate_tensile_strength", "30e6", "-fdem_plate_fracture_energy", "inf"], ["-fdem_plate_fracture_energy inf"]),
     ("infinite joint penalty", TINY + ["-fdem_plate_joint_penalty", "inf"], ["-fdem_plate_joint_penalty inf"]),
     ("NaN shear strength", TINY + BREAKABLE + ["-fdem_plate_shear_strength", "nan"], ["-fdem_plate_shear_strength nan"]),
+    ("infinite contact penalty", TINY + ["-fdem_contact", "-fdem_contact_penalty", "inf"], ["-fdem_contact_penalty inf"]),
     ("NaN probe coordinate", TINY + PROBE + ["nan,0.005"], ["-fdem_probe_P", "nan"]),
     # vectors with the wrong number of components, duplicate probes
     ("one-component gravity", TINY + ["-fdem_gravity", "9.81"], ["-fdem_gravity", "1 component", "exactly 2"]),
