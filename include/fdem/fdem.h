@@ -70,4 +70,15 @@ PETSC_EXTERN PetscErrorCode FDemGetProbe(FDem, const char name[], Vec U, PetscRe
 PETSC_EXTERN PetscErrorCode FDemGetNumElements(FDem, PetscInt *cells, PetscInt *joints);
 PETSC_EXTERN PetscErrorCode FDemWriteSummary(FDem, TS);
 
+/* Checkpoint and restart (docs/OUTPUT.md). With -fdem_checkpoint_interval the
+   monitor writes checkpoint_NNNNNNNN.h5; FDemLoadCheckpoint (after TSSetFromOptions
+   and FDemCreateState) continues from -fdem_restart <file>, if given.
+   FDemCatchSignals: SIGINT and SIGTERM stop the run at the next step (every rank
+   at the same one) with a checkpoint; FDemGetStopSignal then gives the signal
+   (0: none) and the checkpoint's name. */
+PETSC_EXTERN PetscErrorCode FDemLoadCheckpoint(FDem, TS, Vec);
+PETSC_EXTERN PetscErrorCode FDemWriteCheckpoint(FDem, TS);
+PETSC_EXTERN PetscErrorCode FDemCatchSignals(FDem);
+PETSC_EXTERN PetscErrorCode FDemGetStopSignal(FDem, int *, const char **);
+
 #endif

@@ -4,6 +4,8 @@
 //   impact -help   (lists every option with its default and unit)
 #include <fdem/fdem.h>
 
+#include <csignal>
+
 static const char usage[] = "FEM-DEM simulation of glass breaking under hard-body impact.\n"
                            "Give the model with -fdem_mesh and per-region options -fdem_<region>_<property>; time stepping with -ts_*.\n\n";
 
@@ -40,11 +42,23 @@ int main(int argc, char **argv)
   PetscCall(TSGetMaxSteps(ts, &maxsteps));
   PetscCheck(tmax < PETSC_MAX_REAL || maxsteps < PETSC_MAX_INT, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "Give the end of the run: -ts_max_time <s> or -ts_max_steps <n>");
   PetscCall(FDemCreateState(fd, &U));
+  PetscCall(FDemLoadCheckpoint(fd, ts, U)); // -fdem_restart <file>
+  // SIGINT/SIGTERM stop at the next step with a checkpoint (installed after
+  // PetscInitialize, replacing PETSc's handlers for these two signals).
+  PetscCall(FDemCatchSignals(fd));
   PetscCall(TSSolve(ts, U));
-  PetscCall(FDemWriteSummary(fd, ts));
+  int         signal;
+  const char *checkpoint;
+  PetscCall(FDemGetStopSignal(fd, &signal, &checkpoint));
+  PetscInt step;
+  PetscCall(TSGetStepNumber(ts, &step));
+  if (signal)
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "Stopped by %s at step %" PetscInt_FMT ": checkpoint %s (continue with -fdem_restart %s)\n", signal == SIGINT ? "SIGINT" : "SIGTERM", step,
+                          checkpoint, checkpoint));
+  else PetscCall(FDemWriteSummary(fd, ts));
   PetscCall(VecDestroy(&U));
   PetscCall(TSDestroy(&ts));
   PetscCall(FDemDestroy(&fd));
   PetscCall(PetscFinalize());
-  return 0;
+  return signal ? 128 + signal : 0;
 }

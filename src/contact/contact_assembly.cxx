@@ -195,6 +195,42 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
   PetscFunctionReturn(0);
 }
 
+// A restart's first evaluation: the search of the checkpointed run again, from
+// its coordinates, so the candidate list (and its order), the rebuild test and
+// the touching flags are the ones the uninterrupted run has.
+PetscErrorCode restore_search(FDem fd)
+{
+  ContactState  &C    = *fd->contact;
+  const PetscInt nact = (PetscInt)C.owner_local.size();
+  PetscFunctionBeginUser;
+  C.restore_pending = false;
+  bool same = (PetscInt)C.restore_keys.size() == 2 * nact && C.restore_xy.size() == C.xy.size();
+  for (PetscInt s = 0; same && s < nact; ++s) same = C.records[kRecord * s] == C.restore_keys[2 * s] && C.records[kRecord * s + 1] == C.restore_keys[2 * s + 1];
+  PetscCheck(same, PetscObjectComm((PetscObject)fd), PETSC_ERR_FILE_UNEXPECTED,
+             "The checkpoint's contact elements (%" PetscInt_FMT ") are not those of this state (%" PetscInt_FMT "): the checkpoint (option -fdem_restart) is damaged or from another model",
+             (PetscInt)C.restore_keys.size() / 2, nact);
+  try {
+    C.grid.build(C.restore_xy.data(), C.tri_nodes.data(), (int)nact, nullptr, C.buffer);
+  } catch (const std::exception &ex) {
+    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Contact search of the checkpoint failed (%s): the checkpoint (option -fdem_restart) is damaged", ex.what());
+  }
+  std::sort(C.restore_touched.begin(), C.restore_touched.end());
+  const auto &pairs = C.grid.pairs();
+  C.pair_keys.resize(pairs.size());
+  C.pair_touched.resize(pairs.size());
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const PetscReal *ri = &C.records[kRecord * pairs[p].first], *rj = &C.records[kRecord * pairs[p].second];
+    C.pair_keys[p]    = {ri[0], ri[1], rj[0], rj[1]};
+    C.pair_touched[p] = std::binary_search(C.restore_touched.begin(), C.restore_touched.end(), C.pair_keys[p]);
+  }
+  C.search_xy.swap(C.restore_xy);
+  C.restore_xy.clear();
+  C.restore_keys.clear();
+  C.restore_touched.clear();
+  C.grid_valid = true;
+  PetscFunctionReturn(0);
+}
+
 } // namespace
 
 PetscErrorCode ContactSetFromOptions(FDem fd, PetscOptionItems *PetscOptionsObject)
@@ -303,17 +339,22 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
   PetscCall(PetscLogEventBegin(EV_Contact, 0, 0, 0, 0));
   PetscCall(gather_active(fd, u));
   const PetscInt nact = (PetscInt)C.owner_local.size();
-  if (!C.grid_valid || C.grid.needs_rebuild(C.xy.data())) {
-    PetscCall(PetscLogEventBegin(EV_Detect, 0, 0, 0, 0));
-    const size_t n = fd->regions.size();
-    C.grid.set_exclude_callback([&C, fd, n](int i, int j) {
+  auto set_exclude = [&C, fd]() {
+    C.grid.set_exclude_callback([&C, fd](int i, int j) {
       const PetscReal *ri = &C.records[kRecord * i], *rj = &C.records[kRecord * j];
       const PetscInt   a = (PetscInt)ri[20], b = (PetscInt)rj[20];
       if (a == b && fd->regions[a].discretisation == Discretisation::fem) return true; // one shared-node body
       if (C.owner_local[i] < 0 && C.owner_local[j] < 0) return true;                 // another rank's pair
-      (void)n;
       return excluded(ri, rj);
     });
+  };
+  if (C.restore_pending) {
+    set_exclude();
+    PetscCall(restore_search(fd));
+  }
+  if (!C.grid_valid || C.grid.needs_rebuild(C.xy.data())) {
+    PetscCall(PetscLogEventBegin(EV_Detect, 0, 0, 0, 0));
+    set_exclude();
     // Pairs touching before the search (by element keys, which survive a new active set).
     std::vector<std::array<PetscReal, 4>> touched;
     for (size_t p = 0; p < C.pair_keys.size(); ++p)
@@ -332,6 +373,7 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
       C.pair_keys[p]    = {ri[0], ri[1], rj[0], rj[1]};
       C.pair_touched[p] = std::binary_search(touched.begin(), touched.end(), C.pair_keys[p]);
     }
+    C.search_xy  = C.xy;
     C.grid_valid = true;
     C.searches++;
     PetscCall(PetscLogEventEnd(EV_Detect, 0, 0, 0, 0));
@@ -380,6 +422,42 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
   }
   C.pairs_touching = touching;
   PetscCall(PetscLogEventEnd(EV_Contact, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactGetState(FDem fd, std::vector<PetscReal> *keys, std::vector<PetscReal> *search_xy, std::vector<PetscReal> *touched)
+{
+  PetscFunctionBeginUser;
+  keys->clear();
+  search_xy->clear();
+  touched->clear();
+  if (!fd->contact || !fd->contact->enabled) PetscFunctionReturn(0);
+  const ContactState &C = *fd->contact;
+  if (C.restore_pending) { // no evaluation since the restart: the state read is the state
+    *keys = C.restore_keys;
+    *search_xy = C.restore_xy;
+    for (auto &k : C.restore_touched) touched->insert(touched->end(), k.begin(), k.end());
+    PetscFunctionReturn(0);
+  }
+  const size_t nact = C.owner_local.size();
+  if (!C.grid_valid) PetscFunctionReturn(0); // never evaluated
+  for (size_t s = 0; s < nact; ++s) keys->insert(keys->end(), &C.records[kRecord * s], &C.records[kRecord * s + 2]);
+  *search_xy = C.search_xy;
+  for (size_t p = 0; p < C.pair_keys.size(); ++p)
+    if (C.pair_touched[p]) touched->insert(touched->end(), C.pair_keys[p].begin(), C.pair_keys[p].end());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactSetState(FDem fd, const std::vector<PetscReal> &keys, const std::vector<PetscReal> &search_xy, const std::vector<PetscReal> &touched)
+{
+  PetscFunctionBeginUser;
+  if (!fd->contact || !fd->contact->enabled || keys.empty()) PetscFunctionReturn(0);
+  ContactState &C   = *fd->contact;
+  C.restore_pending = true;
+  C.restore_keys    = keys;
+  C.restore_xy      = search_xy;
+  C.restore_touched.resize(touched.size() / 4);
+  for (size_t p = 0; p < C.restore_touched.size(); ++p) std::copy(&touched[4 * p], &touched[4 * p] + 4, C.restore_touched[p].begin());
   PetscFunctionReturn(0);
 }
 

@@ -42,11 +42,23 @@ struct ContactState {
   std::vector<char> pair_touched;
   PetscInt  first_touches = 0;
   PetscReal first_touch_energy = 0, first_touch_largest = 0;
+  // Checkpoint: the node coordinates of the last search (6 per sorted active
+  // element): the candidate list and the rebuild test depend on them, so a
+  // restart searches again from these to continue bit-identically.
+  std::vector<double> search_xy;
+  bool restore_pending = false;
+  std::vector<PetscReal> restore_keys, restore_xy;           // 2 and 6 per active element, key order
+  std::vector<std::array<PetscReal, 4>> restore_touched;     // sorted keys of the pairs touching
 };
 
 PetscErrorCode ContactSetFromOptions(FDem, PetscOptionItems *);
 PetscErrorCode ContactSetUp(FDem);
 PetscErrorCode ContactForces(FDem, const PetscScalar *ulocal, bool energy);
 PetscErrorCode ContactDestroy(FDem);
+// Checkpoint (src/output/checkpoint.cxx): the active elements' keys and search
+// coordinates (the same on every rank) and the keys of this rank's touching pairs.
+PetscErrorCode ContactGetState(FDem, std::vector<PetscReal> *keys, std::vector<PetscReal> *search_xy, std::vector<PetscReal> *touched);
+// Restored at the next evaluation, after the active set is gathered.
+PetscErrorCode ContactSetState(FDem, const std::vector<PetscReal> &keys, const std::vector<PetscReal> &search_xy, const std::vector<PetscReal> &touched);
 
 } // namespace fdem

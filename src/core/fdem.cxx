@@ -73,6 +73,8 @@ PetscErrorCode FDemDestroy(FDem *fd)
     PetscFunctionReturn(0);
   }
   PetscCall(OutputClose(*fd));
+  if ((*fd)->signal_request != MPI_REQUEST_NULL) PetscCallMPI(MPI_Wait(&(*fd)->signal_request, MPI_STATUS_IGNORE));
+  PetscCall(VecDestroy(&(*fd)->restart_rhs));
   PetscCall(VecDestroy(&(*fd)->mass));
   PetscCall(VecDestroy(&(*fd)->Uloc));
   PetscCall(VecDestroy(&(*fd)->Floc));
@@ -185,6 +187,7 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   if (set) fd->output_times.assign(times, times + nt);
   PetscCall(PetscOptionsBool("-fdem_write_fields", "Write fields.h5 (off: CSV files only)", "FDemSetUpTS", fd->write_fields, &fd->write_fields, nullptr));
   PetscCall(ContactSetFromOptions(fd, PetscOptionsObject));
+  PetscCall(CheckpointSetFromOptions(fd, PetscOptionsObject));
   PetscCall(PetscOptionsStringArray("-fdem_probes", "Names of probe points; each needs -fdem_probe_<name> x,y", "FDemSetUp", names, &n, &set));
   if (set) {
     fd->probes.clear();

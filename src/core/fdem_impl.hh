@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -155,8 +156,23 @@ struct _p_FDem {
   PetscReal energy_initial = 0, energy_scale = 0; // total energy at step 0; largest energy seen (J), for the balance check
   PetscLogDouble wall_start = 0;
   std::string xdmf_cells, xdmf_joints; // accumulated XDMF grid entries
+  std::string history_path, probes_path, fields_path;
   PetscViewer h5 = nullptr;
   PetscInt  cell_offset = 0;           // first global output cell of this rank
+  std::vector<PetscReal> output_log;   // step, time, damaged joints of every field output so far (rebuilds the XDMF on restart)
+  PetscInt  history_rows = 0, probes_rows = 0; // data rows written (restart keeps these many)
+  // ---- checkpoint / restart (src/output/checkpoint.cxx) ----
+  PetscReal checkpoint_interval = 0;   // s; 0: none
+  PetscReal next_checkpoint_time = 0;
+  char      restart_file[PETSC_MAX_PATH_LEN] = "";
+  PetscInt  restart_step = -1;         // step of the checkpoint this run continued from (-1: fresh run)
+  PetscBool restart_monitor_pending = PETSC_FALSE; // the monitor call of the restart step is skipped (its rows are on disk)
+  Vec       restart_rhs = nullptr;     // the central-difference scheme's cached [v; a] at the restart state
+  PetscBool catch_signals = PETSC_FALSE; // FDemCatchSignals: SIGINT/SIGTERM stop at a step with a checkpoint
+  int       stop_signal = 0;           // the signal that stopped the run (0: none)
+  MPI_Request signal_request = MPI_REQUEST_NULL;
+  int       signal_send = 0, signal_recv = 0; // buffers of the non-blocking reduction of the flag
+  char      last_checkpoint[PETSC_MAX_PATH_LEN] = "";
 };
 
 namespace fdem {
@@ -196,4 +212,22 @@ PetscErrorCode WriteFragments(FDem, PetscInt step, PetscReal t, Vec U);
 // The same, also giving (on every rank) the fragment number of each owned cell, n_owned_cells values.
 PetscErrorCode WriteFragments(FDem, PetscInt step, PetscReal t, Vec U, std::vector<PetscReal> *cell_fragment);
 PetscErrorCode RegisterCentralDifference();
+// The central-difference scheme's [v; a] of the current state if it holds one (else nullptr).
+PetscErrorCode CentralDifferenceCachedRHS(TS, Vec *);
+// Checked output (a full disk is an error naming the file and the reason): rank 0 writes text to fp.
+PetscErrorCode WriteText(FDem, FILE *fp, const char *path, const std::string &text);
+PetscErrorCode OpenText(FDem, const char *path, const char *mode, FILE **fp);
+PetscErrorCode CloseText(FDem, FILE **fp, const char *path);
+// An HDF5 call through PETSc (what: "write", "open", ...): a failure named with its file and the reason.
+PetscErrorCode CheckedHDF5(MPI_Comm, const char *path, const char *what, const std::function<PetscErrorCode()> &call);
+// Checkpoints (docs/OUTPUT.md): written by the monitor, read before the run.
+PetscErrorCode CheckpointSetFromOptions(FDem, PetscOptionItems *);
+PetscErrorCode WriteCheckpoint(FDem, TS, PetscInt step, PetscReal t, Vec U);
+PetscErrorCode ReadCheckpoint(FDem, TS, Vec U);
+// Per-step signal check of the post-step (non-blocking reduction, one step late).
+PetscErrorCode CheckStopSignal(FDem, TS);
+// Fresh run: clear an earlier run's files; restart: cut the outputs back to the checkpoint.
+PetscErrorCode PrepareOutputDir(FDem);
+// A restart's fields.h5: steps after the checkpoint removed, the XDMF files rebuilt from the checkpoint's output log.
+PetscErrorCode ReopenFields(FDem);
 } // namespace fdem

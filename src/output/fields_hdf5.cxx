@@ -5,6 +5,9 @@
 
 #include <petscviewerhdf5.h>
 
+#include <cstdlib>
+#include <string>
+
 #include <cstdio>
 #include <functional>
 
@@ -28,12 +31,12 @@ PetscErrorCode write_vec(FDem fd, const char *name, PetscInt n_local, PetscInt b
   PetscCall(VecGetArray(v, &a));
   for (PetscInt i = 0; i < n_local; ++i) fill(i, a + bs * i);
   PetscCall(VecRestoreArray(v, &a));
-  PetscCall(VecView(v, fd->h5));
+  PetscCall(CheckedHDF5(PetscObjectComm((PetscObject)fd), fd->fields_path.c_str(), "write", [&]() { return VecView(v, fd->h5); }));
   PetscCall(VecDestroy(&v));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode write_mesh(FDem fd)
+PetscErrorCode set_cell_offset(FDem fd)
 {
   MPI_Comm comm = PetscObjectComm((PetscObject)fd);
   PetscFunctionBeginUser;
@@ -41,6 +44,14 @@ PetscErrorCode write_mesh(FDem fd)
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   if (rank == 0) fd->cell_offset = 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode write_mesh(FDem fd)
+{
+  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+  PetscFunctionBeginUser;
+  PetscCall(set_cell_offset(fd));
   PetscCall(PetscViewerHDF5PushGroup(fd->h5, "/mesh"));
   std::vector<PetscInt> conn(nen * fd->n_owned_cells);
   for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
@@ -49,7 +60,7 @@ PetscErrorCode write_mesh(FDem fd)
   PetscCall(ISCreateGeneral(comm, (PetscInt)conn.size(), conn.data(), PETSC_USE_POINTER, &is));
   PetscCall(ISSetBlockSize(is, nen));
   PetscCall(PetscObjectSetName((PetscObject)is, "cells"));
-  PetscCall(ISView(is, fd->h5));
+  PetscCall(CheckedHDF5(comm, fd->fields_path.c_str(), "write", [&]() { return ISView(is, fd->h5); }));
   PetscCall(ISDestroy(&is));
   PetscCall(write_vec(fd, "reference", nen * fd->n_owned_cells, kDim, [&](PetscInt i, PetscScalar *b) {
     const PetscInt n = fd->elem_nodes[i];
@@ -75,13 +86,52 @@ PetscErrorCode write_xdmf(FDem fd, const char *name, const std::string &grids)
 {
   char  path[PETSC_MAX_PATH_LEN];
   FILE *fp;
-  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(path, sizeof path, "%s/%s", fd->output_dir, name));
-  PetscCall(PetscFOpen(comm, path, "w", &fp));
-  PetscCall(PetscFPrintf(comm, fp, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n<Grid Name=\"%s\" GridType=\"Collection\" CollectionType=\"Temporal\">\n%s</Grid>\n</Domain>\n</Xdmf>\n",
-                         name, grids.c_str()));
-  PetscCall(PetscFClose(comm, fp));
+  PetscCall(OpenText(fd, path, "w", &fp));
+  PetscCall(WriteText(fd, fp, path,
+                      std::string("<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n<Grid Name=\"") + name +
+                        "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" + grids + "</Grid>\n</Domain>\n</Xdmf>\n"));
+  PetscCall(CloseText(fd, &fp, path));
+  PetscFunctionReturn(0);
+}
+
+// The XDMF grid entries of one field output (step, time, damaged joints).
+void xdmf_entries(FDem fd, PetscInt step, PetscReal t, PetscInt nd_global)
+{
+  char group[64];
+  std::snprintf(group, sizeof group, "/steps/%08ld", (long)step);
+  const long N = fd->n_cells_global;
+  char head[256];
+  std::snprintf(head, sizeof head, "<Grid Name=\"step %ld\" GridType=\"Uniform\"><Time Value=\"%.9e\"/>\n", (long)step, (double)t);
+  std::string g = head;
+  g += " <Topology TopologyType=\"Triangle\" NumberOfElements=\"" + std::to_string(N) + "\">" + data_item("/mesh/cells", N, nen, "Int", sizeof(PetscInt)) + "</Topology>\n";
+  g += " <Geometry GeometryType=\"XY\">" + data_item((std::string(group) + "/coordinates").c_str(), nen * N, kDim) + "</Geometry>\n";
+  const char *node_fields[] = {"displacement", "velocity"};
+  for (const char *f : node_fields)
+    g += std::string(" <Attribute Name=\"") + f + "\" AttributeType=\"Vector\" Center=\"Node\">" + data_item((std::string(group) + "/" + f).c_str(), nen * N, kDim) + "</Attribute>\n";
+  g += " <Attribute Name=\"stress\" AttributeType=\"Vector\" Center=\"Cell\">" + data_item((std::string(group) + "/stress").c_str(), N, 3) + "</Attribute>\n";
+  g += " <Attribute Name=\"damage\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/damage").c_str(), N, 1) + "</Attribute>\n";
+  g += " <Attribute Name=\"fragment\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/fragment").c_str(), N, 1) + "</Attribute>\n";
+  g += " <Attribute Name=\"region\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item("/mesh/region", N, 1) + "</Attribute>\n";
+  g += "</Grid>\n";
+  fd->xdmf_cells += g;
+  if (nd_global > 0) {
+    std::string j = head;
+    j += " <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" + std::to_string(nd_global) + "\"/>\n";
+    j += " <Geometry GeometryType=\"XY\">" + data_item((std::string(group) + "/joints/coordinates").c_str(), 2 * nd_global, kDim) + "</Geometry>\n";
+    j += " <Attribute Name=\"damage\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/joints/damage").c_str(), nd_global, 1) + "</Attribute>\n";
+    j += " <Attribute Name=\"dissipated\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/joints/dissipated").c_str(), nd_global, 1) + "</Attribute>\n";
+    j += "</Grid>\n";
+    fd->xdmf_joints += j;
+  }
+}
+
+PetscErrorCode write_xdmf_files(FDem fd)
+{
+  PetscFunctionBeginUser;
+  PetscCall(write_xdmf(fd, "fields.xdmf", fd->xdmf_cells));
+  if (!fd->xdmf_joints.empty()) PetscCall(write_xdmf(fd, "joints.xdmf", fd->xdmf_joints));
   PetscFunctionReturn(0);
 }
 
@@ -94,8 +144,8 @@ PetscErrorCode WriteFields(FDem fd, PetscInt step, PetscReal t, Vec U)
   char               group[64], path[PETSC_MAX_PATH_LEN];
   PetscFunctionBeginUser;
   if (!fd->h5) {
-    PetscCall(PetscSNPrintf(path, sizeof path, "%s/fields.h5", fd->output_dir));
-    PetscCall(PetscViewerHDF5Open(comm, path, FILE_MODE_WRITE, &fd->h5));
+    fd->fields_path = std::string(fd->output_dir) + "/fields.h5";
+    PetscCall(CheckedHDF5(comm, fd->fields_path.c_str(), "create", [&]() { return PetscViewerHDF5Open(comm, fd->fields_path.c_str(), FILE_MODE_WRITE, &fd->h5); }));
     PetscCall(write_mesh(fd));
   }
   // Every field output also writes the fragments (CSV) and their number per cell (dataset below).
@@ -158,38 +208,16 @@ PetscErrorCode WriteFields(FDem fd, PetscInt step, PetscReal t, Vec U)
     PetscCall(PetscViewerHDF5PopGroup(fd->h5));
   }
   PetscCall(PetscViewerHDF5PopGroup(fd->h5));
-  PetscCall(PetscViewerHDF5WriteAttribute(fd->h5, group, "time", PETSC_REAL, &t));
-  PetscCall(PetscViewerHDF5WriteAttribute(fd->h5, group, "step", PETSC_INT, &step));
+  const char *fp = fd->fields_path.c_str();
+  PetscCall(CheckedHDF5(comm, fp, "write", [&]() { return PetscViewerHDF5WriteAttribute(fd->h5, group, "time", PETSC_REAL, &t); }));
+  PetscCall(CheckedHDF5(comm, fp, "write", [&]() { return PetscViewerHDF5WriteAttribute(fd->h5, group, "step", PETSC_INT, &step); }));
   PetscCall(VecRestoreArrayRead(fd->Uloc, &u));
-  PetscCall(PetscViewerFlush(fd->h5));
+  PetscCall(CheckedHDF5(comm, fp, "write", [&]() { return PetscViewerFlush(fd->h5); }));
 
   // XDMF: one grid per output in each temporal collection.
-  const long N = fd->n_cells_global;
-  char head[256];
-  std::snprintf(head, sizeof head, "<Grid Name=\"step %ld\" GridType=\"Uniform\"><Time Value=\"%.9e\"/>\n", (long)step, (double)t);
-  std::string g = head;
-  g += " <Topology TopologyType=\"Triangle\" NumberOfElements=\"" + std::to_string(N) + "\">" + data_item("/mesh/cells", N, nen, "Int", sizeof(PetscInt)) + "</Topology>\n";
-  g += " <Geometry GeometryType=\"XY\">" + data_item((std::string(group) + "/coordinates").c_str(), nen * N, kDim) + "</Geometry>\n";
-  const char *node_fields[] = {"displacement", "velocity"};
-  for (const char *f : node_fields)
-    g += std::string(" <Attribute Name=\"") + f + "\" AttributeType=\"Vector\" Center=\"Node\">" + data_item((std::string(group) + "/" + f).c_str(), nen * N, kDim) + "</Attribute>\n";
-  g += " <Attribute Name=\"stress\" AttributeType=\"Vector\" Center=\"Cell\">" + data_item((std::string(group) + "/stress").c_str(), N, 3) + "</Attribute>\n";
-  g += " <Attribute Name=\"damage\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/damage").c_str(), N, 1) + "</Attribute>\n";
-  g += " <Attribute Name=\"fragment\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/fragment").c_str(), N, 1) + "</Attribute>\n";
-  g += " <Attribute Name=\"region\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item("/mesh/region", N, 1) + "</Attribute>\n";
-  g += "</Grid>\n";
-  fd->xdmf_cells += g;
-  PetscCall(write_xdmf(fd, "fields.xdmf", fd->xdmf_cells));
-  if (nd_global > 0) {
-    std::string j = head;
-    j += " <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" + std::to_string(nd_global) + "\"/>\n";
-    j += " <Geometry GeometryType=\"XY\">" + data_item((std::string(group) + "/joints/coordinates").c_str(), 2 * nd_global, kDim) + "</Geometry>\n";
-    j += " <Attribute Name=\"damage\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/joints/damage").c_str(), nd_global, 1) + "</Attribute>\n";
-    j += " <Attribute Name=\"dissipated\" AttributeType=\"Scalar\" Center=\"Cell\">" + data_item((std::string(group) + "/joints/dissipated").c_str(), nd_global, 1) + "</Attribute>\n";
-    j += "</Grid>\n";
-    fd->xdmf_joints += j;
-    PetscCall(write_xdmf(fd, "joints.xdmf", fd->xdmf_joints));
-  }
+  xdmf_entries(fd, step, t, nd_global);
+  fd->output_log.insert(fd->output_log.end(), {(PetscReal)step, t, (PetscReal)nd_global});
+  PetscCall(write_xdmf_files(fd));
   fd->output_count++;
   PetscFunctionReturn(0);
 }
@@ -197,7 +225,47 @@ PetscErrorCode WriteFields(FDem fd, PetscInt step, PetscReal t, Vec U)
 PetscErrorCode CloseFields(FDem fd)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscViewerDestroy(&fd->h5));
+  if (fd->h5) PetscCall(CheckedHDF5(PetscObjectComm((PetscObject)fd), fd->fields_path.c_str(), "write", [&]() { return PetscViewerDestroy(&fd->h5); }));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ReopenFields(FDem fd)
+{
+  MPI_Comm  comm = PetscObjectComm((PetscObject)fd);
+  PetscBool exists;
+  PetscFunctionBeginUser;
+  fd->fields_path = std::string(fd->output_dir) + "/fields.h5";
+  PetscCall(PetscTestFile(fd->fields_path.c_str(), 'r', &exists));
+  fd->xdmf_cells.clear();
+  fd->xdmf_joints.clear();
+  if (!exists) { // a new directory: this run's outputs only
+    fd->output_log.clear();
+    PetscFunctionReturn(0);
+  }
+  const char *path = fd->fields_path.c_str();
+  PetscCall(CheckedHDF5(comm, path, "open", [&]() { return PetscViewerHDF5Open(comm, path, FILE_MODE_APPEND, &fd->h5); }));
+  PetscCall(set_cell_offset(fd));
+  // Steps written after the checkpoint go (every rank makes the same metadata calls).
+  hid_t file;
+  PetscCall(PetscViewerHDF5GetFileId(fd->h5, &file));
+  int err = 0;
+  if (H5Lexists(file, "/steps", H5P_DEFAULT) > 0) {
+    H5G_info_t info;
+    if (H5Gget_info_by_name(file, "/steps", &info, H5P_DEFAULT) < 0) err = 1;
+    std::vector<std::string> later;
+    for (hsize_t i = 0; !err && i < info.nlinks; ++i) {
+      char name[64];
+      if (H5Lget_name_by_idx(file, "/steps", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT) < 0) err = 1;
+      else if (std::atol(name) > fd->restart_step) later.push_back(std::string("/steps/") + name);
+    }
+    for (const std::string &g : later)
+      if (!err && H5Ldelete(file, g.c_str(), H5P_DEFAULT) < 0) err = 1;
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &err, 1, MPI_INT, MPI_MAX, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot remove the steps after the checkpoint from %s", path);
+  for (size_t i = 0; i + 3 <= fd->output_log.size(); i += 3)
+    xdmf_entries(fd, (PetscInt)fd->output_log[i], fd->output_log[i + 1], (PetscInt)fd->output_log[i + 2]);
+  PetscCall(write_xdmf_files(fd));
   PetscFunctionReturn(0);
 }
 

@@ -226,9 +226,9 @@ PetscErrorCode WriteFragments(FDem fd, PetscInt step, PetscReal t, Vec U, std::v
   char path[PETSC_MAX_PATH_LEN];
   FILE *fp;
   PetscCall(PetscSNPrintf(path, sizeof path, "%s/fragments_%08" PetscInt_FMT ".csv", fd->output_dir, step));
-  PetscCall(PetscFOpen(comm, path, "w", &fp));
-  PetscCall(PetscFPrintf(comm, fp, "%s", text.c_str()));
-  PetscCall(PetscFClose(comm, fp));
+  PetscCall(OpenText(fd, path, "w", &fp));
+  PetscCall(WriteText(fd, fp, path, text));
+  PetscCall(CloseText(fd, &fp, path));
   PetscCall(PetscPrintf(comm, "fragments: %" PetscInt_FMT ", largest %.6e kg (%.2f%% of the mass)\n", nfrag, (double)largest,
                         total_mass > 0 ? (double)(100 * largest / total_mass) : 0.0));
 

@@ -5,55 +5,174 @@
 
 #include <petsctime.h>
 
+#include <dirent.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdarg>
+#include <cstring>
 #include <string>
 
 namespace fdem {
 
 namespace {
 
-PetscErrorCode open_csv(FDem fd, const char *name, FILE **fp)
+void appendf(std::string *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void appendf(std::string *s, const char *fmt, ...)
 {
-  char path[PETSC_MAX_PATH_LEN];
-  PetscFunctionBeginUser;
-  PetscCall(PetscSNPrintf(path, sizeof path, "%s/%s", fd->output_dir, name));
-  PetscCall(PetscFOpen(PetscObjectComm((PetscObject)fd), path, "w", fp));
-  PetscFunctionReturn(0);
+  char    buf[512];
+  va_list ap;
+  va_start(ap, fmt);
+  const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  if (n < (int)sizeof buf) {
+    s->append(buf, n > 0 ? n : 0);
+    return;
+  }
+  std::vector<char> big(n + 1);
+  va_start(ap, fmt);
+  std::vsnprintf(big.data(), big.size(), fmt, ap);
+  va_end(ap);
+  s->append(big.data(), n);
+}
+
+std::string history_header(FDem fd)
+{
+  std::string h = "step,time,kinetic,elastic,joint_elastic,fracture_dissipated,damping_dissipated,external_work,total_energy,broken_joints,damaged_joints,contact,friction_dissipated";
+  if (fd->contact && fd->contact->enabled)
+    for (size_t a = 0; a < fd->regions.size(); ++a)
+      for (size_t b = a + 1; b < fd->regions.size(); ++b) {
+        const char *A = fd->regions[a].name.c_str(), *B = fd->regions[b].name.c_str();
+        appendf(&h, ",force_%s_on_%s_x,force_%s_on_%s_y", A, B, A, B);
+      }
+  return h + "\n";
+}
+
+std::string probes_header(FDem fd)
+{
+  std::string h = "time";
+  for (const Probe &p : fd->probes) {
+    const char *n = p.name.c_str();
+    appendf(&h, ",%s_ux,%s_uy,%s_vx,%s_vy", n, n, n, n);
+  }
+  return h + "\n";
 }
 
 PetscErrorCode write_rows(FDem fd, PetscInt step, PetscReal t, Vec U, const FDemEnergies &E)
 {
-  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  std::string row;
   PetscFunctionBeginUser;
-  PetscCall(PetscFPrintf(comm, fd->history, "%" PetscInt_FMT ",%.15e,%.15e,%.15e,%.15e,%.15e,%.15e,%.15e,%.15e,%" PetscInt_FMT ",%" PetscInt_FMT ",%.15e,%.15e", step,
-                         (double)t, (double)E.kinetic, (double)E.elastic, (double)E.joint_elastic, (double)E.fracture_dissipated, (double)E.damping_dissipated,
-                         (double)E.external_work, (double)E.total, E.broken_joints, E.damaged_joints, (double)E.contact, (double)E.friction_dissipated));
+  appendf(&row, "%" PetscInt_FMT ",%.15e,%.15e,%.15e,%.15e,%.15e,%.15e,%.15e,%.15e,%" PetscInt_FMT ",%" PetscInt_FMT ",%.15e,%.15e", step, (double)t, (double)E.kinetic,
+          (double)E.elastic, (double)E.joint_elastic, (double)E.fracture_dissipated, (double)E.damping_dissipated, (double)E.external_work, (double)E.total, E.broken_joints,
+          E.damaged_joints, (double)E.contact, (double)E.friction_dissipated);
   if (fd->contact && fd->contact->enabled) { // total contact force of region a on region b, a < b
     const size_t n = fd->regions.size();
     std::vector<PetscReal> pf(fd->contact->pair_force);
     PetscCall(MPIU_Allreduce(MPI_IN_PLACE, pf.data(), (PetscMPIInt)pf.size(), MPIU_REAL, MPIU_SUM, comm));
     for (size_t a = 0; a < n; ++a)
-      for (size_t b = a + 1; b < n; ++b) PetscCall(PetscFPrintf(comm, fd->history, ",%.15e,%.15e", (double)pf[2 * (a * n + b)], (double)pf[2 * (a * n + b) + 1]));
+      for (size_t b = a + 1; b < n; ++b) appendf(&row, ",%.15e,%.15e", (double)pf[2 * (a * n + b)], (double)pf[2 * (a * n + b) + 1]);
   }
-  PetscCall(PetscFPrintf(comm, fd->history, "\n"));
+  row += "\n";
+  PetscCall(WriteText(fd, fd->history, fd->history_path.c_str(), row));
+  fd->history_rows++;
   if (!fd->probes.empty()) {
     const PetscScalar *ul;
     PetscCall(DMGlobalToLocal(fd->dm, U, INSERT_VALUES, fd->Uloc));
     PetscCall(VecGetArrayRead(fd->Uloc, &ul));
-    PetscCall(PetscFPrintf(comm, fd->probes_csv, "%.15e", (double)t));
+    row.clear();
+    appendf(&row, "%.15e", (double)t);
     for (const Probe &p : fd->probes) {
       PetscReal u[kDim], v[kDim];
       PetscCall(ProbeValues(fd, p, ul, u, v));
-      PetscCall(PetscFPrintf(comm, fd->probes_csv, ",%.15e,%.15e,%.15e,%.15e", (double)u[0], (double)u[1], (double)v[0], (double)v[1]));
+      appendf(&row, ",%.15e,%.15e,%.15e,%.15e", (double)u[0], (double)u[1], (double)v[0], (double)v[1]);
     }
-    PetscCall(PetscFPrintf(comm, fd->probes_csv, "\n"));
+    row += "\n";
     PetscCall(VecRestoreArrayRead(fd->Uloc, &ul));
+    PetscCall(WriteText(fd, fd->probes_csv, fd->probes_path.c_str(), row));
+    fd->probes_rows++;
   }
   PetscFunctionReturn(0);
 }
 
+// Rank 0: keep the header and the first `rows` data rows of path, drop the rest.
+// Returns 0, an errno, or -1 when the file has fewer rows.
+int cut_csv(const char *path, PetscInt rows, PetscInt *found)
+{
+  FILE *fp = std::fopen(path, "r");
+  if (!fp) return errno;
+  long    offset = 0;
+  PetscInt lines = 0;
+  int      c;
+  while (lines < rows + 1 && (c = std::fgetc(fp)) != EOF) {
+    offset++;
+    if (c == '\n') lines++;
+  }
+  const bool err = std::ferror(fp);
+  std::fclose(fp);
+  if (err) return EIO;
+  *found = lines > 0 ? lines - 1 : 0;
+  if (lines < rows + 1) return -1;
+  return truncate(path, offset) ? errno : 0;
+}
+
+bool is_output_name(const std::string &n, bool *checkpoint)
+{
+  auto numbered = [&](const char *prefix, const char *suffix) {
+    const size_t p = std::strlen(prefix), q = std::strlen(suffix);
+    if (n.size() != p + 8 + q || n.compare(0, p, prefix) || n.compare(p + 8, q, suffix)) return false;
+    return std::all_of(n.begin() + p, n.begin() + p + 8, ::isdigit);
+  };
+  *checkpoint = numbered("checkpoint_", ".h5") || numbered("checkpoint_", ".h5.partial");
+  return *checkpoint || n == "history.csv" || n == "probes.csv" || n == "fields.h5" || n == "fields.xdmf" || n == "joints.xdmf" || numbered("fragments_", ".csv");
+}
+
 } // namespace
+
+PetscErrorCode WriteText(FDem fd, FILE *fp, const char *path, const std::string &text)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt rank;
+  int         err = 0;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) {
+    errno = 0;
+    // Flushed at once: a full disk is found at this row, and what is written is on disk.
+    if (!fp || std::fwrite(text.data(), 1, text.size(), fp) != text.size() || std::fflush(fp) || std::ferror(fp)) err = errno ? errno : EIO;
+  }
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot write %s: %s", path, std::strerror(err));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OpenText(FDem fd, const char *path, const char *mode, FILE **fp)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt rank;
+  int         err = 0;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  *fp = nullptr;
+  if (rank == 0 && !(*fp = std::fopen(path, mode))) err = errno ? errno : EIO;
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_OPEN, "Cannot open %s for writing: %s", path, std::strerror(err));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CloseText(FDem fd, FILE **fp, const char *path)
+{
+  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
+  int      err  = 0;
+  PetscFunctionBeginUser;
+  if (*fp && std::fclose(*fp)) err = errno ? errno : EIO;
+  *fp = nullptr;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &err, 1, MPI_INT, MPI_MAX, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot write %s: %s", path, std::strerror(err));
+  PetscFunctionReturn(0);
+}
 
 // Creates the output directory and its parents (rank 0), then waits for it.
 PetscErrorCode MakeOutputDir(FDem fd)
@@ -61,6 +180,7 @@ PetscErrorCode MakeOutputDir(FDem fd)
   MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
   PetscMPIInt rank;
   PetscFunctionBeginUser;
+  PetscCheck(fd->output_dir[0], comm, PETSC_ERR_USER_INPUT, "-fdem_output_dir is empty: give the directory for the output files");
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   int ok = 1;
   if (rank == 0) {
@@ -78,43 +198,113 @@ PetscErrorCode MakeOutputDir(FDem fd)
   PetscFunctionReturn(0);
 }
 
+// A fresh run removes the files an earlier run wrote into the output directory
+// (nothing else), but refuses when it holds checkpoints: they may be a long
+// run's only copy. A restart cuts the outputs back to the checkpoint's step.
+PetscErrorCode PrepareOutputDir(FDem fd)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  const bool restart = fd->restart_step >= 0;
+  int        err = 0, checkpoints = 0, removed = 0;
+  char       what[PETSC_MAX_PATH_LEN] = "";
+  if (rank == 0) {
+    DIR *dir = opendir(fd->output_dir);
+    std::vector<std::string> names;
+    if (dir) {
+      for (struct dirent *e; (e = readdir(dir));) {
+        bool ckpt;
+        if (is_output_name(e->d_name, &ckpt)) {
+          names.push_back(e->d_name);
+          checkpoints += ckpt;
+        }
+      }
+      closedir(dir);
+    }
+    std::sort(names.begin(), names.end());
+    for (const std::string &n : names) {
+      const std::string path = std::string(fd->output_dir) + "/" + n;
+      bool remove = false, ckpt;
+      is_output_name(n, &ckpt);
+      if (!restart) remove = !checkpoints;
+      else if (!n.compare(0, 10, "fragments_")) remove = std::atol(n.c_str() + 10) > fd->restart_step; // written after the checkpoint
+      if (remove) {
+        if (std::remove(path.c_str())) {
+          err = errno;
+          std::snprintf(what, sizeof what, "%s", path.c_str());
+          break;
+        }
+        removed++;
+      }
+    }
+    if (!err && restart) {
+      PetscInt found = 0;
+      struct {
+        const char *name;
+        PetscInt    rows;
+        bool        used;
+      } files[] = {{"history.csv", fd->history_rows, true}, {"probes.csv", fd->probes_rows, !fd->probes.empty()}};
+      for (auto &f : files) {
+        if (!f.used) continue;
+        const std::string path = std::string(fd->output_dir) + "/" + f.name;
+        if (access(path.c_str(), F_OK)) continue; // none: a new one is started
+        const int e = cut_csv(path.c_str(), f.rows, &found);
+        if (e) {
+          err = e;
+          if (e < 0)
+            std::snprintf(what, sizeof what, "%s has %ld rows, fewer than the %ld written when the checkpoint was: it is not the checkpointed run's output (give its -fdem_output_dir)",
+                          path.c_str(), (long)found, (long)f.rows);
+          else std::snprintf(what, sizeof what, "%s", path.c_str());
+          break;
+        }
+      }
+    }
+  }
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  PetscCallMPI(MPI_Bcast(&checkpoints, 1, MPI_INT, 0, comm));
+  PetscCallMPI(MPI_Bcast(&removed, 1, MPI_INT, 0, comm));
+  PetscCallMPI(MPI_Bcast(what, sizeof what, MPI_CHAR, 0, comm));
+  PetscCheck(err >= 0, comm, PETSC_ERR_FILE_UNEXPECTED, "Cannot restart: %s", what);
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot prepare %s: %s", what, std::strerror(err));
+  PetscCheck(restart || !checkpoints, comm, PETSC_ERR_USER_INPUT,
+             "The output directory %s holds checkpoints of an earlier run: continue it with -fdem_restart %s/checkpoint_NNNNNNNN.h5, remove them, or give another -fdem_output_dir",
+             fd->output_dir, fd->output_dir);
+  if (!restart && removed) PetscCall(PetscPrintf(comm, "Removed %d output file(s) of an earlier run from %s/\n", removed, fd->output_dir));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputOpen(FDem fd)
 {
-  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
   PetscFunctionBeginUser;
   if (fd->output_opened) PetscFunctionReturn(0); // (the FILE pointers are set on rank 0 only)
   fd->output_opened = PETSC_TRUE;
   PetscCall(MakeOutputDir(fd));
-  PetscCall(open_csv(fd, "history.csv", &fd->history));
-  PetscCall(PetscFPrintf(comm, fd->history,
-                         "step,time,kinetic,elastic,joint_elastic,fracture_dissipated,damping_dissipated,external_work,total_energy,broken_joints,damaged_joints,contact,friction_dissipated"));
-  if (fd->contact && fd->contact->enabled)
-    for (size_t a = 0; a < fd->regions.size(); ++a)
-      for (size_t b = a + 1; b < fd->regions.size(); ++b) {
-        const char *A = fd->regions[a].name.c_str(), *B = fd->regions[b].name.c_str();
-        PetscCall(PetscFPrintf(comm, fd->history, ",force_%s_on_%s_x,force_%s_on_%s_y", A, B, A, B));
-      }
-  PetscCall(PetscFPrintf(comm, fd->history, "\n"));
+  PetscCall(PrepareOutputDir(fd));
+  const bool restart = fd->restart_step >= 0;
+  fd->history_path = std::string(fd->output_dir) + "/history.csv";
+  fd->probes_path  = std::string(fd->output_dir) + "/probes.csv";
+  PetscBool exists = PETSC_FALSE;
+  if (restart) PetscCall(PetscTestFile(fd->history_path.c_str(), 'r', &exists));
+  PetscCall(OpenText(fd, fd->history_path.c_str(), exists ? "a" : "w", &fd->history));
+  if (!exists) PetscCall(WriteText(fd, fd->history, fd->history_path.c_str(), history_header(fd)));
   if (!fd->probes.empty()) {
-    PetscCall(open_csv(fd, "probes.csv", &fd->probes_csv));
-    PetscCall(PetscFPrintf(comm, fd->probes_csv, "time"));
-    for (const Probe &p : fd->probes) {
-      const char *n = p.name.c_str();
-      PetscCall(PetscFPrintf(comm, fd->probes_csv, ",%s_ux,%s_uy,%s_vx,%s_vy", n, n, n, n));
-    }
-    PetscCall(PetscFPrintf(comm, fd->probes_csv, "\n"));
+    exists = PETSC_FALSE;
+    if (restart) PetscCall(PetscTestFile(fd->probes_path.c_str(), 'r', &exists));
+    PetscCall(OpenText(fd, fd->probes_path.c_str(), exists ? "a" : "w", &fd->probes_csv));
+    if (!exists) PetscCall(WriteText(fd, fd->probes_csv, fd->probes_path.c_str(), probes_header(fd)));
   }
+  if (restart && fd->write_fields) PetscCall(ReopenFields(fd));
   PetscCall(PetscTime(&fd->wall_start));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode OutputClose(FDem fd)
 {
-  MPI_Comm comm = PetscObjectComm((PetscObject)fd);
   PetscFunctionBeginUser;
-  if (fd->history) PetscCall(PetscFClose(comm, fd->history));
-  if (fd->probes_csv) PetscCall(PetscFClose(comm, fd->probes_csv));
-  fd->history = fd->probes_csv = nullptr;
+  PetscCall(CloseText(fd, &fd->history, fd->history_path.c_str()));
+  PetscCall(CloseText(fd, &fd->probes_csv, fd->probes_path.c_str()));
   PetscCall(CloseFields(fd));
   PetscFunctionReturn(0);
 }
@@ -181,8 +371,16 @@ PetscErrorCode OutputMonitor(TS ts, PetscInt step, PetscReal t, Vec U, void *ctx
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_Output, 0, 0, 0, 0));
   PetscCall(OutputOpen(fd));
+  if (fd->restart_monitor_pending) {
+    fd->restart_monitor_pending = PETSC_FALSE;
+    if (step == fd->restart_step) { // a restart: this step's rows and fields are on disk already
+      PetscCall(PetscLogEventEnd(EV_Output, 0, 0, 0, 0));
+      PetscFunctionReturn(0);
+    }
+  }
   PetscCall(TSGetConvergedReason(ts, &reason));
-  const bool last = reason != TS_CONVERGED_ITERATING;
+  const bool stopping = fd->stop_signal != 0; // a signal: this step as any other, then a checkpoint
+  const bool last     = !stopping && reason != TS_CONVERGED_ITERATING;
   const bool history = step == 0 || step % fd->history_interval == 0 || last;
   const bool progress = fd->progress_interval > 0 && step > 0 && (step % fd->progress_interval == 0 || last);
   bool fields = fd->write_fields && (step == 0 || last);
@@ -216,14 +414,13 @@ PetscErrorCode OutputMonitor(TS ts, PetscInt step, PetscReal t, Vec U, void *ctx
                           step, (double)t, (double)dt, (double)E.kinetic, (double)E.elastic, (double)E.joint_elastic, (double)E.fracture_dissipated, (double)E.total,
                           E.broken_joints, wall, left));
   }
-  if (last && fd->history) { // rank 0 holds the files; flush so a finished run is complete on disk
-    PetscMPIInt rank;
-    PetscCallMPI(MPI_Comm_rank(comm, &rank));
-    if (rank == 0) {
-      fflush(fd->history);
-      if (fd->probes_csv) fflush(fd->probes_csv);
-    }
+  bool checkpoint = stopping;
+  if (fd->checkpoint_interval > 0 && !last && step > 0 && t >= fd->next_checkpoint_time * (1 - 1e-12)) {
+    checkpoint = true;
+    while (fd->next_checkpoint_time <= t * (1 + 1e-12)) fd->next_checkpoint_time += fd->checkpoint_interval;
   }
+  if (checkpoint) PetscCall(WriteCheckpoint(fd, ts, step, t, U));
+  if (stopping) PetscCall(OutputClose(fd));
   PetscCall(PetscLogEventEnd(EV_Output, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

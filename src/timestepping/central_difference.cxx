@@ -51,7 +51,12 @@ PetscErrorCode TSStep_CD(TS ts)
   PetscFunctionBeginUser;
   PetscCall(get_fdem(ts, &fd));
   PetscCall(PetscObjectStateGet((PetscObject)U, &st));
-  if (st != cd->sol_state) PetscCall(TSComputeRHSFunction(ts, ts->ptime, U, cd->rhs)); // first step or state changed by the caller
+  if (st != cd->sol_state) {
+    if (fd->restart_rhs) { // a restart: the checkpointed run's [v; a], computed before that step's damage commit
+      PetscCall(VecCopy(fd->restart_rhs, cd->rhs));
+      PetscCall(VecDestroy(&fd->restart_rhs));
+    } else PetscCall(TSComputeRHSFunction(ts, ts->ptime, U, cd->rhs)); // first step or state changed by the caller
+  }
   PetscCall(TSPreStage(ts, ts->ptime));
   PetscCall(VecGetArray(U, &u));
   PetscCall(VecGetArrayRead(cd->rhs, &g));
@@ -122,6 +127,20 @@ PetscErrorCode TSCreate_CD(TS ts)
 }
 
 } // namespace
+
+PetscErrorCode CentralDifferenceCachedRHS(TS ts, Vec *rhs)
+{
+  PetscBool        is_cd;
+  PetscObjectState st;
+  PetscFunctionBeginUser;
+  *rhs = nullptr;
+  PetscCall(PetscObjectTypeCompare((PetscObject)ts, TSFDEMCD, &is_cd));
+  if (!is_cd || !ts->vec_sol) PetscFunctionReturn(0);
+  CentralDifference *cd = (CentralDifference *)ts->data;
+  PetscCall(PetscObjectStateGet((PetscObject)ts->vec_sol, &st));
+  if (cd->rhs && st == cd->sol_state) *rhs = cd->rhs;
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode RegisterCentralDifference()
 {

@@ -1,0 +1,626 @@
+// Checkpoints and restart (docs/OUTPUT.md "checkpoint_NNNNNNNN.h5"): everything
+// a run needs to continue bit-identically, in HDF5 through PETSc's viewer.
+// Per-cell and per-joint data are stored by partition-independent keys (the
+// cell's reference centroid, the joint's reference end points), gathered and
+// sorted on rank 0, so a checkpoint can be read on any number of ranks.
+// Per-rank partial sums (the energies each rank accumulates) are stored per
+// rank: the same rank count takes them back as they were (bit-identical
+// continuation), another rank count gives their sum to rank 0.
+// Signals: FDemCatchSignals installs SIGINT/SIGTERM handlers that only set a
+// flag; the post-step reduces it over the ranks (non-blocking, completed one
+// step later) and the run stops at a step with a checkpoint.
+#include "contact/contact_assembly.hh"
+#include "core/fdem_impl.hh"
+
+#include <petscviewerhdf5.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <string>
+
+namespace fdem {
+
+PetscErrorCode CheckedHDF5(MPI_Comm, const char *, const char *, const std::function<PetscErrorCode()> &);
+
+namespace {
+
+constexpr int nen      = kDim + 1;
+constexpr int kCellDof = 2 * nen * kDim; // u then v of the cell's nodes
+constexpr int kJoint   = 2 * kDim + 3;   // key (both reference end points, sorted), damage at each, released
+constexpr int kPerRank = 9;              // see rank_scalars()
+const char   *kFormat  = "impact checkpoint 1";
+
+volatile sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int s) { g_signal = s; }
+
+// ---- fingerprint: the model a checkpoint belongs to ----
+uint64_t mix(uint64_t h, uint64_t v)
+{
+  uint64_t z = h ^ (v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2));
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+uint64_t mix(uint64_t h, double x)
+{
+  uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return mix(h, b);
+}
+
+// Sum over the cells of a hash of their keys (order-free, so any partition gives it).
+PetscErrorCode key_checksum(FDem fd, std::string *hex)
+{
+  unsigned long long sum = 0;
+  PetscFunctionBeginUser;
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
+    uint64_t h = 1;
+    for (int d = 0; d < kDim; ++d) h = mix(h, (double)fd->elem_key[kDim * e + d]);
+    h = mix(h, (uint64_t)fd->elem_region[e]);
+    sum += h;
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, PetscObjectComm((PetscObject)fd)));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", sum);
+  *hex = buf;
+  PetscFunctionReturn(0);
+}
+
+// Materials, joints, boundaries, contact and the 2D model: what shapes the forces.
+std::string params_checksum(FDem fd)
+{
+  uint64_t h = 7;
+  h = mix(h, (double)fd->thickness);
+  h = mix(h, (uint64_t)fd->plane_strain);
+  for (int d = 0; d < kDim; ++d) h = mix(h, (double)fd->gravity[d]);
+  for (const Region &r : fd->regions) {
+    for (char c : r.name) h = mix(h, (uint64_t)c);
+    for (double v : {r.density, r.youngs_modulus, r.poisson_ratio, r.viscosity}) h = mix(h, v);
+    h = mix(h, (uint64_t)r.discretisation);
+    h = mix(h, (uint64_t)r.fixed);
+    const kernels::CohesiveProperties &c = r.cohesive;
+    for (double v : {c.tensile_strength, c.shear_strength, c.fracture_energy, c.penalty, c.curve.a, c.curve.b, c.curve.c}) h = mix(h, v);
+  }
+  for (const Boundary &b : fd->boundaries) {
+    h = mix(h, (uint64_t)b.kind);
+    for (int d = 0; d < kDim; ++d) h = mix(h, (double)b.velocity[d]);
+  }
+  if (fd->contact && fd->contact->enabled) {
+    const ContactState &C = *fd->contact;
+    for (double v : C.pair_penalty) h = mix(h, v);
+    for (double v : C.pair_friction) h = mix(h, v);
+    for (double v : {(double)C.slip_velocity_scale, (double)C.buffer}) h = mix(h, v);
+    h = mix(h, (uint64_t)C.conservative);
+  } else h = mix(h, (uint64_t)12345);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+  return buf;
+}
+
+bool key_less(const PetscReal *a, const PetscReal *b, int n)
+{
+  for (int d = 0; d < n; ++d)
+    if (a[d] != b[d]) return a[d] < b[d];
+  return false;
+}
+
+// Row of the sorted table (n rows of width w, key = first nk values) with this key, or -1.
+PetscInt find_row(const std::vector<PetscReal> &t, int w, int nk, const PetscReal *key)
+{
+  PetscInt lo = 0, hi = (PetscInt)(t.size() / w);
+  const PetscInt n = hi;
+  while (lo < hi) {
+    const PetscInt mid = lo + (hi - lo) / 2;
+    if (key_less(&t[(size_t)w * mid], key, nk)) lo = mid + 1;
+    else hi = mid;
+  }
+  if (lo < n && !key_less(key, &t[(size_t)w * lo], nk)) return lo;
+  return -1;
+}
+
+// Rows (width w, key the first nk values) of every rank, sorted on rank 0,
+// written as dataset `name` with its row count as attribute `name`_rows.
+PetscErrorCode write_table(FDem fd, PetscViewer v, const char *path, const char *name, const std::vector<PetscReal> &mine, int w, int nk, bool unique = false,
+                           bool rank0_only = false)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt rank, size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  std::vector<PetscReal> all;
+  {
+    const std::vector<PetscReal> none;
+    const std::vector<PetscReal> &send = (rank0_only && rank != 0) ? none : mine;
+    int n = (int)send.size();
+    std::vector<int> counts(size), displs(size);
+    PetscCallMPI(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm));
+    if (rank == 0)
+      for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+    all.resize(rank == 0 ? (size_t)displs[size - 1] + counts[size - 1] : 0);
+    PetscCallMPI(MPI_Gatherv(send.data(), n, MPIU_REAL, all.data(), counts.data(), displs.data(), MPIU_REAL, 0, comm));
+  }
+  PetscInt rows = (PetscInt)(all.size() / w);
+  if (rank == 0 && nk > 0) {
+    std::vector<PetscInt> perm(rows);
+    for (PetscInt i = 0; i < rows; ++i) perm[i] = i;
+    std::sort(perm.begin(), perm.end(), [&](PetscInt a, PetscInt b) { return key_less(&all[(size_t)w * a], &all[(size_t)w * b], nk); });
+    std::vector<PetscReal> sorted;
+    sorted.reserve(all.size());
+    for (PetscInt i = 0; i < rows; ++i) {
+      const PetscReal *r = &all[(size_t)w * perm[i]];
+      if (unique && !sorted.empty() && !key_less(&sorted[sorted.size() - w], r, nk)) continue;
+      sorted.insert(sorted.end(), r, r + w);
+    }
+    all.swap(sorted);
+    rows = (PetscInt)(all.size() / w);
+  }
+  PetscCallMPI(MPI_Bcast(&rows, 1, MPIU_INT, 0, comm));
+  std::string attr = std::string(name) + "_rows";
+  PetscCall(CheckedHDF5(comm, path, "write", [&]() { return PetscViewerHDF5WriteAttribute(v, "/", attr.c_str(), PETSC_INT, &rows); }));
+  if (rows == 0) PetscFunctionReturn(0);
+  Vec          x;
+  PetscScalar *a;
+  PetscCall(VecCreate(comm, &x));
+  PetscCall(VecSetSizes(x, rank == 0 ? rows * w : 0, PETSC_DETERMINE));
+  PetscCall(VecSetBlockSize(x, w));
+  PetscCall(VecSetType(x, VECSTANDARD));
+  PetscCall(PetscObjectSetName((PetscObject)x, name));
+  PetscCall(VecGetArray(x, &a));
+  std::copy(all.begin(), all.end(), a);
+  PetscCall(VecRestoreArray(x, &a));
+  PetscCall(CheckedHDF5(comm, path, "write", [&]() { return VecView(x, v); }));
+  PetscCall(VecDestroy(&x));
+  PetscFunctionReturn(0);
+}
+
+// The table `name` on every rank.
+PetscErrorCode read_table(FDem fd, PetscViewer v, const char *path, const char *name, int w, std::vector<PetscReal> *out)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt rank;
+  PetscInt    rows;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  std::string attr = std::string(name) + "_rows";
+  PetscCall(CheckedHDF5(comm, path, "read", [&]() { return PetscViewerHDF5ReadAttribute(v, "/", attr.c_str(), PETSC_INT, nullptr, &rows); }));
+  out->assign((size_t)rows * w, 0.0);
+  if (rows == 0) PetscFunctionReturn(0);
+  Vec          x;
+  PetscScalar *a;
+  PetscCall(VecCreate(comm, &x));
+  PetscCall(VecSetSizes(x, rank == 0 ? rows * w : 0, PETSC_DETERMINE));
+  PetscCall(VecSetBlockSize(x, w));
+  PetscCall(VecSetType(x, VECSTANDARD));
+  PetscCall(PetscObjectSetName((PetscObject)x, name));
+  PetscCall(CheckedHDF5(comm, path, "read", [&]() { return VecLoad(x, v); }));
+  if (rank == 0) {
+    PetscCall(VecGetArray(x, &a));
+    std::copy(a, a + (size_t)rows * w, out->begin());
+    PetscCall(VecRestoreArray(x, &a));
+  }
+  PetscCall(VecDestroy(&x));
+  PetscCallMPI(MPI_Bcast(out->data(), (int)out->size(), MPIU_REAL, 0, comm));
+  PetscFunctionReturn(0);
+}
+
+// The key of joint j (reference end points, lexicographically sorted) and whether point 0 comes second.
+bool joint_key(const Joints &J, PetscInt j, PetscReal key[2 * kDim])
+{
+  const PetscReal *X0 = &J.Xref[kDim * (4 * j)], *X1 = &J.Xref[kDim * (4 * j + 1)];
+  const bool       swap = key_less(X1, X0, kDim);
+  std::copy(swap ? X1 : X0, (swap ? X1 : X0) + kDim, key);
+  std::copy(swap ? X0 : X1, (swap ? X0 : X1) + kDim, key + kDim);
+  return swap;
+}
+
+// This rank's partial sums that carry over between steps.
+void rank_scalars(FDem fd, PetscReal s[kPerRank])
+{
+  const ContactState *C = fd->contact;
+  const bool          on = C && C->enabled;
+  const PetscReal     v[kPerRank] = {fd->prev_damping_power, fd->prev_external_power, fd->prev_friction_power, fd->damping_dissipated, fd->external_work,
+                                     fd->friction_dissipated, on ? (PetscReal)C->first_touches : 0, on ? C->first_touch_energy : 0, on ? C->first_touch_largest : 0};
+  std::copy(v, v + kPerRank, s);
+}
+
+void set_rank_scalars(FDem fd, const PetscReal s[kPerRank])
+{
+  fd->prev_damping_power  = s[0];
+  fd->prev_external_power = s[1];
+  fd->prev_friction_power = s[2];
+  fd->damping_dissipated  = s[3];
+  fd->external_work       = s[4];
+  fd->friction_dissipated = s[5];
+  if (fd->contact && fd->contact->enabled) {
+    fd->contact->first_touches       = (PetscInt)s[6];
+    fd->contact->first_touch_energy  = s[7];
+    fd->contact->first_touch_largest = s[8];
+  }
+}
+
+// Per-cell rows of one state-layout global vector: u then v of each node (owned cells).
+PetscErrorCode cell_values(FDem fd, Vec X, std::vector<PetscReal> *rows, int width, int at)
+{
+  Vec                Xl;
+  const PetscScalar *x;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(fd->dm, &Xl));
+  PetscCall(DMGlobalToLocal(fd->dm, X, INSERT_VALUES, Xl));
+  PetscCall(VecGetArrayRead(Xl, &x));
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
+    PetscReal *r = &(*rows)[(size_t)width * e + at];
+    for (int k = 0; k < nen; ++k)
+      for (int d = 0; d < kDim; ++d) {
+        r[kDim * k + d]              = x[fd->elem_uoff[nen * e + k] + d];
+        r[nen * kDim + kDim * k + d] = x[fd->elem_voff[nen * e + k] + d];
+      }
+  }
+  PetscCall(VecRestoreArrayRead(Xl, &x));
+  PetscCall(DMRestoreLocalVector(fd->dm, &Xl));
+  PetscFunctionReturn(0);
+}
+
+// The global vector X from the table (every local cell looked up by key).
+PetscErrorCode set_cell_values(FDem fd, const std::vector<PetscReal> &t, int width, int at, Vec X)
+{
+  Vec          Xl;
+  PetscScalar *x;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(fd->dm, &Xl));
+  PetscCall(VecZeroEntries(Xl));
+  PetscCall(VecGetArray(Xl, &x));
+  for (PetscInt e = 0; e < fd->n_cells; ++e) {
+    const PetscInt row = find_row(t, width, kDim, &fd->elem_key[kDim * e]);
+    PetscCheck(row >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "The checkpoint has no cell at (%g, %g) (option -fdem_restart): it is from another mesh", (double)fd->elem_key[kDim * e],
+               (double)fd->elem_key[kDim * e + 1]);
+    const PetscReal *r = &t[(size_t)width * row + at];
+    for (int k = 0; k < nen; ++k)
+      for (int d = 0; d < kDim; ++d) {
+        x[fd->elem_uoff[nen * e + k] + d] = r[kDim * k + d];
+        x[fd->elem_voff[nen * e + k] + d] = r[nen * kDim + kDim * k + d];
+      }
+  }
+  PetscCall(VecRestoreArray(Xl, &x));
+  PetscCall(DMLocalToGlobal(fd->dm, Xl, INSERT_VALUES, X));
+  PetscCall(DMRestoreLocalVector(fd->dm, &Xl));
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
+// An HDF5 call through PETSc, with a failure named by file and reason (PETSc's
+// own message, "Error in HDF5 call", names neither).
+PetscErrorCode CheckedHDF5(MPI_Comm comm, const char *path, const char *what, const std::function<PetscErrorCode()> &call)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+  errno = 0;
+  const PetscErrorCode ierr = call();
+  int                  err  = ierr ? (errno ? errno : -1) : 0;
+  PetscCall(PetscPopErrorHandler());
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &err, 1, MPI_INT, MPI_MAX, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s", what, path, err > 0 ? std::strerror(err) : "HDF5 error (see the HDF5 messages above)");
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckpointSetFromOptions(FDem fd, PetscOptionItems *PetscOptionsObject)
+{
+  MPI_Comm  comm = PetscObjectComm((PetscObject)fd);
+  PetscBool set;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsReal("-fdem_checkpoint_interval", "Simulated time between checkpoints checkpoint_NNNNNNNN.h5 in the output directory, 0: none (s)", "FDemSetUpTS",
+                             fd->checkpoint_interval, &fd->checkpoint_interval, &set));
+  PetscCheck(fd->checkpoint_interval >= 0 && fd->checkpoint_interval < PETSC_MAX_REAL, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_checkpoint_interval %g must be a finite time >= 0 (s)", (double)fd->checkpoint_interval);
+  fd->next_checkpoint_time = fd->checkpoint_interval;
+  PetscCall(PetscOptionsString("-fdem_restart", "Continue the run from this checkpoint file (same options; outputs are cut back to its step and appended)", "FDemLoadCheckpoint",
+                               fd->restart_file, fd->restart_file, sizeof fd->restart_file, nullptr));
+  PetscCheck(fd->output_dir[0], comm, PETSC_ERR_USER_INPUT, "-fdem_output_dir is empty: give the directory for the output files");
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode WriteCheckpoint(FDem fd, TS ts, PetscInt step, PetscReal t, Vec U)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscMPIInt size;
+  PetscViewer v;
+  char        path[PETSC_MAX_PATH_LEN], tmp[PETSC_MAX_PATH_LEN];
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/checkpoint_%08" PetscInt_FMT ".h5", fd->output_dir, step));
+  PetscCall(PetscSNPrintf(tmp, sizeof tmp, "%s.partial", path)); // renamed when complete: a crash never leaves a half checkpoint under the name
+  PetscCall(CheckedHDF5(comm, tmp, "create", [&]() { return PetscViewerHDF5Open(comm, tmp, FILE_MODE_WRITE, &v); }));
+  auto attr = [&](const char *name, PetscDataType type, const void *value) -> PetscErrorCode {
+    return CheckedHDF5(comm, tmp, "write", [&]() { return PetscViewerHDF5WriteAttribute(v, "/", name, type, value); });
+  };
+  PetscReal dt;
+  PetscCall(TSGetTimeStep(ts, &dt));
+  std::string keys;
+  PetscCall(key_checksum(fd, &keys));
+  const std::string params = params_checksum(fd);
+  const PetscInt    have_prev = fd->have_prev_power, searches = fd->contact ? fd->contact->searches : 0, ranks = size;
+  PetscCall(attr("format", PETSC_STRING, kFormat));
+  PetscCall(attr("step", PETSC_INT, &step));
+  PetscCall(attr("time", PETSC_REAL, &t));
+  PetscCall(attr("dt", PETSC_REAL, &dt));
+  PetscCall(attr("cells", PETSC_INT, &fd->n_cells_global));
+  PetscCall(attr("joints", PETSC_INT, &fd->n_joints_global));
+  PetscCall(attr("cell_key_checksum", PETSC_STRING, keys.c_str()));
+  PetscCall(attr("parameter_checksum", PETSC_STRING, params.c_str()));
+  PetscCall(attr("ranks", PETSC_INT, &ranks));
+  PetscCall(attr("energy_initial", PETSC_REAL, &fd->energy_initial));
+  PetscCall(attr("energy_scale", PETSC_REAL, &fd->energy_scale));
+  PetscCall(attr("have_prev_power", PETSC_INT, &have_prev));
+  PetscCall(attr("next_output_time", PETSC_REAL, &fd->next_output_time));
+  PetscCall(attr("next_output_index", PETSC_INT, &fd->next_output_index));
+  PetscCall(attr("next_checkpoint_time", PETSC_REAL, &fd->next_checkpoint_time));
+  PetscCall(attr("output_count", PETSC_INT, &fd->output_count));
+  PetscCall(attr("history_rows", PETSC_INT, &fd->history_rows));
+  PetscCall(attr("probes_rows", PETSC_INT, &fd->probes_rows));
+  PetscCall(attr("contact_searches", PETSC_INT, &searches));
+
+  // Cells: key, state, initial state (for the work of gravity), the scheme's cached [v; a].
+  Vec rhs = fd->restart_rhs;
+  if (!rhs) PetscCall(CentralDifferenceCachedRHS(ts, &rhs));
+  const PetscInt has_rhs = rhs != nullptr;
+  PetscCall(attr("has_rhs", PETSC_INT, &has_rhs));
+  const int              w = kDim + 3 * kCellDof;
+  std::vector<PetscReal> cells((size_t)w * fd->n_owned_cells, 0.0);
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
+    for (int d = 0; d < kDim; ++d) cells[(size_t)w * e + d] = fd->elem_key[kDim * e + d];
+  PetscCall(cell_values(fd, U, &cells, w, kDim));
+  PetscCall(cell_values(fd, fd->U_initial ? fd->U_initial : U, &cells, w, kDim + kCellDof));
+  if (rhs) PetscCall(cell_values(fd, rhs, &cells, w, kDim + 2 * kCellDof));
+  PetscCall(write_table(fd, v, tmp, "cells", cells, w, kDim));
+
+  // Joints: committed damage of both points and the energy let go at breaks (owned copies).
+  const Joints          &J = fd->joints;
+  std::vector<PetscReal> joints;
+  for (PetscInt j = 0; j < J.size(); ++j) {
+    if (!J.owned[j]) continue;
+    PetscReal  row[kJoint];
+    const bool swap = joint_key(J, j, row);
+    row[2 * kDim]     = J.damage[2 * j + (swap ? 1 : 0)];
+    row[2 * kDim + 1] = J.damage[2 * j + (swap ? 0 : 1)];
+    row[2 * kDim + 2] = J.released[j];
+    joints.insert(joints.end(), row, row + kJoint);
+  }
+  PetscCall(write_table(fd, v, tmp, "joints", joints, kJoint, 2 * kDim));
+
+  // Per-rank partial sums, in rank order.
+  std::vector<PetscReal> mine(kPerRank + 1);
+  PetscMPIInt            rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  mine[0] = rank;
+  rank_scalars(fd, &mine[1]);
+  PetscCall(write_table(fd, v, tmp, "rank_sums", mine, kPerRank + 1, 1));
+
+  // Contact: the active elements' keys and last search coordinates (the same on every rank), the touching pairs.
+  std::vector<PetscReal> ckeys, cxy, touched;
+  PetscCall(ContactGetState(fd, &ckeys, &cxy, &touched));
+  PetscCall(write_table(fd, v, tmp, "contact_keys", ckeys, kDim, 0, false, true));
+  PetscCall(write_table(fd, v, tmp, "contact_search_xy", cxy, 2 * nen, 0, false, true));
+  PetscCall(write_table(fd, v, tmp, "contact_touching", touched, 4, 4, true));
+  // Field outputs so far (the XDMF files are rebuilt from them).
+  PetscCall(write_table(fd, v, tmp, "outputs", fd->output_log, 3, 0, false, true));
+  PetscCall(CheckedHDF5(comm, tmp, "write", [&]() { return PetscViewerDestroy(&v); }));
+  int err = 0;
+  if (rank == 0 && std::rename(tmp, path)) err = errno;
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s: %s", tmp, path, std::strerror(err));
+  PetscCall(PetscStrncpy(fd->last_checkpoint, path, sizeof fd->last_checkpoint));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ReadCheckpoint(FDem fd, TS ts, Vec U)
+{
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  const char *path = fd->restart_file;
+  PetscMPIInt size, rank;
+  PetscViewer v;
+  PetscBool   exists;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCall(PetscTestFile(path, 'r', &exists));
+  PetscCheck(exists, comm, PETSC_ERR_FILE_OPEN, "Cannot read the checkpoint %s (option -fdem_restart): no such file", path);
+  PetscCall(CheckedHDF5(comm, path, "open", [&]() { return PetscViewerHDF5Open(comm, path, FILE_MODE_READ, &v); }));
+  auto attr = [&](const char *name, PetscDataType type, void *value) -> PetscErrorCode {
+    return CheckedHDF5(comm, path, "read", [&]() { return PetscViewerHDF5ReadAttribute(v, "/", name, type, nullptr, value); });
+  };
+  PetscBool has_format;
+  PetscCall(CheckedHDF5(comm, path, "read", [&]() { return PetscViewerHDF5HasAttribute(v, "/", "format", &has_format); }));
+  PetscCheck(has_format, comm, PETSC_ERR_FILE_UNEXPECTED, "%s (option -fdem_restart) is not a checkpoint of this program", path);
+  char *format;
+  PetscCall(attr("format", PETSC_STRING, &format));
+  const bool same_format = !std::strcmp(format, kFormat);
+  PetscCall(PetscFree(format));
+  PetscCheck(same_format, comm, PETSC_ERR_FILE_UNEXPECTED, "%s (option -fdem_restart) is a checkpoint of another version of this program", path);
+
+  // Fingerprint: refuse another mesh, other parameters or another step.
+  PetscInt cells, joints, step, ranks, have_prev, searches;
+  char    *keys, *params;
+  PetscCall(attr("cells", PETSC_INT, &cells));
+  PetscCall(attr("joints", PETSC_INT, &joints));
+  PetscCheck(cells == fd->n_cells_global && joints == fd->n_joints_global, comm, PETSC_ERR_USER_INPUT,
+             "The checkpoint %s (option -fdem_restart) is of a mesh with %" PetscInt_FMT " elements and %" PetscInt_FMT " joints, not this one's %" PetscInt_FMT " and %" PetscInt_FMT
+             ": give the checkpointed run's -fdem_mesh and mesh options",
+             path, cells, joints, fd->n_cells_global, fd->n_joints_global);
+  std::string my_keys;
+  PetscCall(key_checksum(fd, &my_keys));
+  PetscCall(attr("cell_key_checksum", PETSC_STRING, &keys));
+  const bool same_keys = my_keys == keys;
+  PetscCall(PetscFree(keys));
+  PetscCheck(same_keys, comm, PETSC_ERR_USER_INPUT, "The checkpoint %s (option -fdem_restart) is of another mesh (its elements lie elsewhere): give the checkpointed run's -fdem_mesh and mesh options", path);
+  PetscCall(attr("parameter_checksum", PETSC_STRING, &params));
+  const bool same_params = params_checksum(fd) == params;
+  PetscCall(PetscFree(params));
+  PetscCheck(same_params, comm, PETSC_ERR_USER_INPUT,
+             "The checkpoint %s (option -fdem_restart) was written with other material, joint, boundary or contact options: restart with the options of the checkpointed run", path);
+  PetscReal t, dt, dt_now;
+  PetscCall(attr("step", PETSC_INT, &step));
+  PetscCall(attr("time", PETSC_REAL, &t));
+  PetscCall(attr("dt", PETSC_REAL, &dt));
+  PetscCall(TSGetTimeStep(ts, &dt_now));
+  // The computed critical step may differ in its last digits on another partition.
+  PetscCheck(std::abs(dt_now - dt) <= 1e-6 * dt, comm, PETSC_ERR_USER_INPUT,
+             "The checkpoint %s (option -fdem_restart) was written with a time step of %.9g s, this run's is %.9g s: restart with the checkpointed run's -ts_dt or -fdem_dt_fraction", path,
+             (double)dt, (double)dt_now);
+  PetscCall(attr("ranks", PETSC_INT, &ranks));
+  PetscCall(attr("energy_initial", PETSC_REAL, &fd->energy_initial));
+  PetscCall(attr("energy_scale", PETSC_REAL, &fd->energy_scale));
+  PetscCall(attr("have_prev_power", PETSC_INT, &have_prev));
+  PetscCall(attr("next_output_time", PETSC_REAL, &fd->next_output_time));
+  PetscCall(attr("next_output_index", PETSC_INT, &fd->next_output_index));
+  PetscCall(attr("next_checkpoint_time", PETSC_REAL, &fd->next_checkpoint_time));
+  PetscCall(attr("output_count", PETSC_INT, &fd->output_count));
+  PetscCall(attr("history_rows", PETSC_INT, &fd->history_rows));
+  PetscCall(attr("probes_rows", PETSC_INT, &fd->probes_rows));
+  PetscCall(attr("contact_searches", PETSC_INT, &searches));
+  fd->have_prev_power = have_prev ? PETSC_TRUE : PETSC_FALSE;
+  if (fd->contact) fd->contact->searches = searches;
+
+  PetscInt has_rhs;
+  PetscCall(attr("has_rhs", PETSC_INT, &has_rhs));
+  const int              w = kDim + 3 * kCellDof;
+  std::vector<PetscReal> table;
+  PetscCall(read_table(fd, v, path, "cells", w, &table));
+  PetscCheck((PetscInt)(table.size() / w) == fd->n_cells_global, comm, PETSC_ERR_FILE_UNEXPECTED, "The checkpoint %s (option -fdem_restart) is damaged: it holds %" PetscInt_FMT " cells, the mesh %" PetscInt_FMT,
+             path, (PetscInt)(table.size() / w), fd->n_cells_global);
+  PetscCall(set_cell_values(fd, table, w, kDim, U));
+  if (!fd->U_initial) PetscCall(VecDuplicate(U, &fd->U_initial));
+  PetscCall(set_cell_values(fd, table, w, kDim + kCellDof, fd->U_initial));
+  PetscCall(VecDestroy(&fd->restart_rhs));
+  PetscBool cd;
+  PetscCall(PetscObjectTypeCompare((PetscObject)ts, TSFDEMCD, &cd));
+  if (has_rhs && cd) {
+    PetscCall(VecDuplicate(U, &fd->restart_rhs));
+    PetscCall(set_cell_values(fd, table, w, kDim + 2 * kCellDof, fd->restart_rhs));
+  }
+
+  PetscCall(read_table(fd, v, path, "joints", kJoint, &table));
+  Joints &J = fd->joints;
+  for (PetscInt j = 0; j < J.size(); ++j) {
+    PetscReal      key[2 * kDim];
+    const bool     swap = joint_key(J, j, key);
+    const PetscInt row  = find_row(table, kJoint, 2 * kDim, key);
+    PetscCheck(row >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "The checkpoint %s (option -fdem_restart) has no joint from (%g, %g) to (%g, %g): it is from another mesh", path, (double)key[0],
+               (double)key[1], (double)key[2], (double)key[3]);
+    const PetscReal *r          = &table[(size_t)kJoint * row];
+    J.damage[2 * j + (swap ? 1 : 0)] = r[2 * kDim];
+    J.damage[2 * j + (swap ? 0 : 1)] = r[2 * kDim + 1];
+    J.released[j]                    = r[2 * kDim + 2];
+  }
+  J.n_broken = J.n_broken_points = 0;
+  for (PetscInt j = 0; j < J.size(); ++j) {
+    J.n_broken += J.damage[2 * j] >= 1.0 && J.damage[2 * j + 1] >= 1.0;
+    J.n_broken_points += (J.damage[2 * j] >= 1.0) + (J.damage[2 * j + 1] >= 1.0);
+  }
+
+  PetscCall(read_table(fd, v, path, "rank_sums", kPerRank + 1, &table));
+  if (ranks == size) set_rank_scalars(fd, &table[(size_t)(kPerRank + 1) * rank + 1]);
+  else { // another partition: the sums go to rank 0
+    PetscReal s[kPerRank] = {0};
+    if (rank == 0)
+      for (PetscInt r = 0; r < ranks; ++r)
+        for (int i = 0; i < kPerRank; ++i) {
+          const PetscReal x = table[(size_t)(kPerRank + 1) * r + 1 + i];
+          s[i] = i == 8 ? std::max(s[i], x) : s[i] + x;
+        }
+    set_rank_scalars(fd, s);
+  }
+
+  std::vector<PetscReal> ckeys, cxy, touched;
+  PetscCall(read_table(fd, v, path, "contact_keys", kDim, &ckeys));
+  PetscCall(read_table(fd, v, path, "contact_search_xy", 2 * nen, &cxy));
+  PetscCall(read_table(fd, v, path, "contact_touching", 4, &touched));
+  PetscCall(ContactSetState(fd, ckeys, cxy, touched));
+  PetscCall(read_table(fd, v, path, "outputs", 3, &fd->output_log));
+  PetscCall(PetscViewerDestroy(&v));
+
+  PetscCall(TSSetStepNumber(ts, step));
+  PetscCall(TSSetTime(ts, t));
+  PetscCall(TSSetTimeStep(ts, dt));
+  fd->restart_step            = step;
+  fd->restart_monitor_pending = PETSC_TRUE;
+  PetscCall(PetscPrintf(comm, "Restart from %s: step %" PetscInt_FMT ", t = %.9e s (written on %" PetscInt_FMT " rank(s))\n", path, step, (double)t, ranks));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckStopSignal(FDem fd, TS ts)
+{
+  PetscMPIInt size;
+  MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
+  PetscFunctionBeginUser;
+  if (!fd->catch_signals) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  int stop = 0;
+  if (size == 1) stop = g_signal;
+  else {
+    // The flag of the previous step, reduced meanwhile: every rank stops at the same step.
+    if (fd->signal_request != MPI_REQUEST_NULL) {
+      PetscCallMPI(MPI_Wait(&fd->signal_request, MPI_STATUS_IGNORE));
+      stop = fd->signal_recv;
+    }
+    if (!stop) {
+      fd->signal_send = g_signal;
+      PetscCallMPI(MPI_Iallreduce(&fd->signal_send, &fd->signal_recv, 1, MPI_INT, MPI_MAX, comm, &fd->signal_request));
+    }
+  }
+  if (stop) {
+    fd->stop_signal = stop;
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+  }
+  PetscFunctionReturn(0);
+}
+
+} // namespace fdem
+
+using namespace fdem;
+
+PetscErrorCode FDemCatchSignals(FDem fd)
+{
+  struct sigaction sa;
+  PetscFunctionBeginUser;
+  std::memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sa.sa_flags   = SA_RESTART;
+  sigemptyset(&sa.sa_mask);
+  PetscCheck(!sigaction(SIGINT, &sa, nullptr) && !sigaction(SIGTERM, &sa, nullptr), PETSC_COMM_SELF, PETSC_ERR_SYS, "Cannot install the SIGINT/SIGTERM handlers: %s", std::strerror(errno));
+  fd->catch_signals = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemLoadCheckpoint(FDem fd, TS ts, Vec U)
+{
+  PetscFunctionBeginUser;
+  if (fd->restart_file[0]) PetscCall(ReadCheckpoint(fd, ts, U));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemWriteCheckpoint(FDem fd, TS ts)
+{
+  PetscInt  step;
+  PetscReal t;
+  Vec       U;
+  PetscFunctionBeginUser;
+  PetscCall(TSGetStepNumber(ts, &step));
+  PetscCall(TSGetTime(ts, &t));
+  PetscCall(TSGetSolution(ts, &U));
+  PetscCall(OutputOpen(fd));
+  PetscCall(WriteCheckpoint(fd, ts, step, t, U));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FDemGetStopSignal(FDem fd, int *signal, const char **checkpoint)
+{
+  PetscFunctionBeginUser;
+  *signal = fd->stop_signal;
+  if (checkpoint) *checkpoint = fd->last_checkpoint;
+  PetscFunctionReturn(0);
+}
