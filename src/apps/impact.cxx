@@ -21,6 +21,9 @@ int main(int argc, char **argv)
   PetscCall(PetscInitialize(&argc, &argv, nullptr, usage));
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
   PetscCall(FDemCreate(PETSC_COMM_WORLD, &fd));
+  // SIGINT/SIGTERM stop the run after the step under way with a checkpoint
+  // (installed after PetscInitialize, replacing PETSc's handlers for these two).
+  PetscCall(FDemCatchSignals(fd));
   PetscCall(FDemSetFromOptions(fd));
   PetscCall(FDemSetUp(fd));
   DM dm;
@@ -43,9 +46,6 @@ int main(int argc, char **argv)
   PetscCheck(tmax < PETSC_MAX_REAL || maxsteps < PETSC_MAX_INT, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "Give the end of the run: -ts_max_time <s> or -ts_max_steps <n>");
   PetscCall(FDemCreateState(fd, &U));
   PetscCall(FDemLoadCheckpoint(fd, ts, U)); // -fdem_restart <file>
-  // SIGINT/SIGTERM stop at the next step with a checkpoint (installed after
-  // PetscInitialize, replacing PETSc's handlers for these two signals).
-  PetscCall(FDemCatchSignals(fd));
   PetscCall(TSSolve(ts, U));
   int         signal;
   const char *checkpoint;

@@ -13,6 +13,9 @@
 #include "core/fdem_impl.hh"
 
 #include <petscviewerhdf5.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -93,7 +96,7 @@ std::string params_checksum(FDem fd)
     const ContactState &C = *fd->contact;
     for (double v : C.pair_penalty) h = mix(h, v);
     for (double v : C.pair_friction) h = mix(h, v);
-    for (double v : {(double)C.slip_velocity_scale, (double)C.buffer}) h = mix(h, v);
+    h = mix(h, (double)C.slip_velocity_scale); // (not the search buffer: its default depends on the partition, and it changes no force)
     h = mix(h, (uint64_t)C.conservative);
   } else h = mix(h, (uint64_t)12345);
   char buf[32];
@@ -294,17 +297,32 @@ PetscErrorCode set_cell_values(FDem fd, const std::vector<PetscReal> &t, int wid
 } // namespace
 
 // An HDF5 call through PETSc, with a failure named by file and reason (PETSc's
-// own message, "Error in HDF5 call", names neither).
+// own message, "Error in HDF5 call", names neither, and HDF5's MPI-IO driver
+// keeps no errno: a full file system or the file size limit is looked up).
 PetscErrorCode CheckedHDF5(MPI_Comm comm, const char *path, const char *what, const std::function<PetscErrorCode()> &call)
 {
+  H5E_auto2_t old_fn;
+  void       *old_data;
   PetscFunctionBeginUser;
+  H5Eget_auto2(H5E_DEFAULT, &old_fn, &old_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // our sentence comes first, not HDF5's stack
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
   errno = 0;
   const PetscErrorCode ierr = call();
   int                  err  = ierr ? (errno ? errno : -1) : 0;
   PetscCall(PetscPopErrorHandler());
+  H5Eset_auto2(H5E_DEFAULT, old_fn, old_data);
+  if (err < 0) {
+    struct stat    st;
+    struct rlimit  rl;
+    struct statvfs fs;
+    std::string    dir = path;
+    dir = dir.substr(0, dir.find_last_of('/') == std::string::npos ? 0 : dir.find_last_of('/'));
+    if (!stat(path, &st) && !getrlimit(RLIMIT_FSIZE, &rl) && rl.rlim_cur != RLIM_INFINITY && (rlim_t)st.st_size >= rl.rlim_cur) err = EFBIG;
+    else if (!statvfs(dir.empty() ? "." : dir.c_str(), &fs) && fs.f_bavail == 0) err = ENOSPC;
+  }
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &err, 1, MPI_INT, MPI_MAX, comm));
-  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s", what, path, err > 0 ? std::strerror(err) : "HDF5 error (see the HDF5 messages above)");
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s", what, path, err > 0 ? std::strerror(err) : "HDF5 error");
   PetscFunctionReturn(0);
 }
 
