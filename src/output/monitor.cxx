@@ -288,12 +288,18 @@ PetscErrorCode OutputOpen(FDem fd)
   PetscBool exists = PETSC_FALSE;
   if (restart) PetscCall(PetscTestFile(fd->history_path.c_str(), 'r', &exists));
   PetscCall(OpenText(fd, fd->history_path.c_str(), exists ? "a" : "w", &fd->history));
-  if (!exists) PetscCall(WriteText(fd, fd->history, fd->history_path.c_str(), history_header(fd)));
+  if (!exists) { // a fresh run, or a restart into a new directory: this run's rows only
+    PetscCall(WriteText(fd, fd->history, fd->history_path.c_str(), history_header(fd)));
+    fd->history_rows = 0;
+  }
   if (!fd->probes.empty()) {
     exists = PETSC_FALSE;
     if (restart) PetscCall(PetscTestFile(fd->probes_path.c_str(), 'r', &exists));
     PetscCall(OpenText(fd, fd->probes_path.c_str(), exists ? "a" : "w", &fd->probes_csv));
-    if (!exists) PetscCall(WriteText(fd, fd->probes_csv, fd->probes_path.c_str(), probes_header(fd)));
+    if (!exists) {
+      PetscCall(WriteText(fd, fd->probes_csv, fd->probes_path.c_str(), probes_header(fd)));
+      fd->probes_rows = 0;
+    }
   }
   if (restart && fd->write_fields) PetscCall(ReopenFields(fd));
   PetscCall(PetscTime(&fd->wall_start));
