@@ -445,8 +445,9 @@ PetscErrorCode FDemWriteSummary(FDem fd, TS ts)
   PetscCall(TSGetStepNumber(ts, &steps));
   PetscCall(TSGetTime(ts, &t));
   PetscCallMPI(MPI_Comm_size(comm, &size));
-  const double wall = now - fd->wall_start;
-  const double ns = steps > 0 ? 1e9 * wall / ((double)steps * (double)fd->n_cells_global) : 0;
+  const double   wall = now - fd->wall_start;
+  const PetscInt taken = steps - (fd->restart_step > 0 ? fd->restart_step : 0); // by this run (a restart's wall clock starts at its checkpoint)
+  const double   ns = taken > 0 ? 1e9 * wall / ((double)taken * (double)fd->n_cells_global) : 0;
   PetscCall(PetscPrintf(comm, "Summary: %" PetscInt_FMT " steps to t = %.6e s, %" PetscInt_FMT " elements, %" PetscInt_FMT " joints, %d rank(s)\n", steps, (double)t,
                         fd->n_cells_global, fd->n_joints_global, size));
   PetscCall(PetscPrintf(comm, "Summary: wall time %.3f s, %.1f ns per element per step (%.1f ns x ranks)\n", wall, ns, ns * size));
