@@ -12,7 +12,8 @@ import time
 import numpy as np
 import fdemtest as T
 
-BASE = ["-options_file", "tests/integration/beam_short.opts", "-fdem_progress_interval", "0"]
+# To 12 us (contact from 8.6 us, the first damaged joints): the signal comes at about 5 us.
+BASE = ["-options_file", "tests/integration/beam_short.opts", "-fdem_progress_interval", "0", "-ts_max_time", "1.2e-5"]
 SIMPLE = ["-petscpartitioner_type", "simple"]
 
 
