@@ -4,6 +4,8 @@
 //   impact -help   (lists every option with its default and unit)
 #include <fdem/fdem.h>
 
+#include <csignal>
+
 static const char usage[] = "FEM-DEM simulation of glass breaking under hard-body impact.\n"
                            "Give the model with -fdem_mesh and per-region options -fdem_<region>_<property>; time stepping with -ts_*.\n\n";
 
@@ -17,6 +19,9 @@ int main(int argc, char **argv)
   PetscCall(PetscInitialize(&argc, &argv, nullptr, usage));
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
   PetscCall(FDemCreate(PETSC_COMM_WORLD, &fd));
+  // SIGINT/SIGTERM stop the run after the step under way with a checkpoint
+  // (installed after PetscInitialize, replacing PETSc's handlers for these two).
+  PetscCall(FDemCatchSignals(fd));
   PetscCall(FDemSetFromOptions(fd));
   PetscCall(FDemSetUp(fd));
   DM dm;
@@ -38,11 +43,20 @@ int main(int argc, char **argv)
   PetscCall(PetscPopErrorHandler());
   PetscCall(FDemCheckTS(fd, ts)); // explicit type, step, end of the run, no misspelt option: refused before anything is written
   PetscCall(FDemCreateState(fd, &U));
+  PetscCall(FDemLoadCheckpoint(fd, ts, U)); // -fdem_restart <file>
   PetscCall(TSSolve(ts, U));
-  PetscCall(FDemWriteSummary(fd, ts));
+  int         signal;
+  const char *checkpoint;
+  PetscCall(FDemGetStopSignal(fd, &signal, &checkpoint));
+  PetscInt step;
+  PetscCall(TSGetStepNumber(ts, &step));
+  if (signal)
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "Stopped by %s at step %" PetscInt_FMT ": checkpoint %s (continue with -fdem_restart %s)\n", signal == SIGINT ? "SIGINT" : "SIGTERM", step,
+                          checkpoint, checkpoint));
+  else PetscCall(FDemWriteSummary(fd, ts));
   PetscCall(VecDestroy(&U));
   PetscCall(TSDestroy(&ts));
   PetscCall(FDemDestroy(&fd));
   PetscCall(PetscFinalize());
-  return 0;
+  return signal ? 128 + signal : 0;
 }
