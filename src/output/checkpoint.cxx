@@ -211,10 +211,11 @@ PetscErrorCode read_table(FDem fd, PetscViewer v, const char *path, const char *
   PetscFunctionReturn(0);
 }
 
-// The key of joint j (reference end points, lexicographically sorted) and whether point 0 comes second.
-bool joint_key(const Joints &J, PetscInt j, PetscReal key[2 * kDim])
+// The key of joint j (reference end points A0, A1, lexicographically sorted) and whether point 0 comes second.
+bool joint_key(FDem fd, PetscInt j, PetscReal key[2 * kDim])
 {
-  const PetscReal *X0 = &J.Xref[kDim * (4 * j)], *X1 = &J.Xref[kDim * (4 * j + 1)];
+  const Joints    &J  = fd->joints;
+  const PetscReal *X0 = &fd->node_X[kDim * J.nodes[4 * j]], *X1 = &fd->node_X[kDim * J.nodes[4 * j + 1]];
   const bool       swap = key_less(X1, X0, kDim);
   std::copy(swap ? X1 : X0, (swap ? X1 : X0) + kDim, key);
   std::copy(swap ? X0 : X1, (swap ? X0 : X1) + kDim, key + kDim);
@@ -402,7 +403,7 @@ PetscErrorCode WriteCheckpoint(FDem fd, TS ts, PetscInt step, PetscReal t, Vec U
   for (PetscInt j = 0; j < J.size(); ++j) {
     if (!J.owned[j]) continue;
     PetscReal  row[kJoint];
-    const bool swap = joint_key(J, j, row);
+    const bool swap = joint_key(fd, j, row);
     row[2 * kDim]     = J.damage[2 * j + (swap ? 1 : 0)];
     row[2 * kDim + 1] = J.damage[2 * j + (swap ? 0 : 1)];
     row[2 * kDim + 2] = J.released[j];
@@ -525,7 +526,7 @@ PetscErrorCode ReadCheckpoint(FDem fd, TS ts, Vec U)
   Joints &J = fd->joints;
   for (PetscInt j = 0; j < J.size(); ++j) {
     PetscReal      key[2 * kDim];
-    const bool     swap = joint_key(J, j, key);
+    const bool     swap = joint_key(fd, j, key);
     const PetscInt row  = find_row(table, kJoint, 2 * kDim, key);
     PetscCheck(row >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "The checkpoint %s (option -fdem_restart) has no joint from (%g, %g) to (%g, %g): it is from another mesh", path, (double)key[0],
                (double)key[1], (double)key[2], (double)key[3]);
