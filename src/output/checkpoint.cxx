@@ -33,9 +33,13 @@ namespace {
 
 constexpr int nen      = kDim + 1;
 constexpr int kCellDof = 2 * nen * kDim; // u then v of the cell's nodes
-constexpr int kJoint   = 2 * kDim + 3;   // key (both reference end points, sorted), damage at each, released
+// Joint rows: key (both reference end points, sorted), damage at each, released, the
+// mixed-mode dissipation, opening and slip at each point at the last accepted step.
+constexpr int kJoint   = 2 * kDim + 8;
 constexpr int kPerRank = 9;              // see rank_scalars()
-const char   *kFormat  = "impact checkpoint 1";
+// Version 2: the joints' mixed-mode dissipation and committed gaps, the energies at step 0
+// and the energy that has changed form (the balance check). Bump it when the contents change.
+const char   *kFormat  = "impact checkpoint 2";
 
 volatile sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int s) { g_signal = s; }
@@ -222,6 +226,22 @@ bool joint_key(FDem fd, PetscInt j, PetscReal key[2 * kDim])
   return swap;
 }
 
+// The energy terms at step 0 the balance check measures the change of each from, as
+// attributes energy_start_<term> (the same on every rank).
+struct StartTerm {
+  const char *name;
+  PetscReal FDemEnergies::*term;
+};
+const StartTerm kStartTerms[] = {{"kinetic", &FDemEnergies::kinetic},
+                                 {"elastic", &FDemEnergies::elastic},
+                                 {"joint_elastic", &FDemEnergies::joint_elastic},
+                                 {"fracture_dissipated", &FDemEnergies::fracture_dissipated},
+                                 {"damping_dissipated", &FDemEnergies::damping_dissipated},
+                                 {"external_work", &FDemEnergies::external_work},
+                                 {"contact", &FDemEnergies::contact},
+                                 {"friction_dissipated", &FDemEnergies::friction_dissipated},
+                                 {"total", &FDemEnergies::total}};
+
 // This rank's partial sums that carry over between steps.
 void rank_scalars(FDem fd, PetscReal s[kPerRank])
 {
@@ -374,6 +394,8 @@ PetscErrorCode WriteCheckpoint(FDem fd, TS ts, PetscInt step, PetscReal t, Vec U
   PetscCall(attr("ranks", PETSC_INT, &ranks));
   PetscCall(attr("energy_initial", PETSC_REAL, &fd->energy_initial));
   PetscCall(attr("energy_scale", PETSC_REAL, &fd->energy_scale));
+  PetscCall(attr("energy_exchanged", PETSC_REAL, &fd->energy_exchanged));
+  for (const StartTerm &s : kStartTerms) PetscCall(attr(("energy_start_" + std::string(s.name)).c_str(), PETSC_REAL, &(fd->energy_start.*s.term)));
   PetscCall(attr("have_prev_power", PETSC_INT, &have_prev));
   PetscCall(attr("next_output_time", PETSC_REAL, &fd->next_output_time));
   PetscCall(attr("next_output_index", PETSC_INT, &fd->next_output_index));
@@ -397,16 +419,26 @@ PetscErrorCode WriteCheckpoint(FDem fd, TS ts, PetscInt step, PetscReal t, Vec U
   if (rhs) PetscCall(cell_values(fd, rhs, &cells, w, kDim + 2 * kCellDof));
   PetscCall(write_table(fd, v, tmp, "cells", cells, w, kDim));
 
-  // Joints: committed damage of both points and the energy let go at breaks (owned copies).
+  // Joints (owned copies): committed damage of both points, the energy let go at breaks and,
+  // with fs > 0, the dissipation accumulated so far and each point's opening and slip at
+  // the last accepted step (the next step's dissipation starts from them). The per-point
+  // values follow the points in key order. Side A (the cell with the smaller key) and the
+  // point order (counter-clockwise around A) come from the geometry, so a restart on any
+  // partition builds the same joint: its openings and slips (along edge A) keep their signs.
   const Joints          &J = fd->joints;
   std::vector<PetscReal> joints;
   for (PetscInt j = 0; j < J.size(); ++j) {
     if (!J.owned[j]) continue;
-    PetscReal  row[kJoint];
+    PetscReal  row[kJoint] = {0};
     const bool swap = joint_key(fd, j, row);
-    row[2 * kDim]     = J.damage[2 * j + (swap ? 1 : 0)];
-    row[2 * kDim + 1] = J.damage[2 * j + (swap ? 0 : 1)];
+    for (int k = 0; k < 2; ++k) {
+      const int i       = swap ? 1 - k : k; // the joint's point stored k-th
+      row[2 * kDim + k] = J.damage[2 * j + i];
+      if (J.mixed_mode)
+        for (int c = 0; c < 2; ++c) row[2 * kDim + 4 + 2 * k + c] = J.gap_committed[4 * j + 2 * i + c];
+    }
     row[2 * kDim + 2] = J.released[j];
+    row[2 * kDim + 3] = J.dissipated[j];
     joints.insert(joints.end(), row, row + kJoint);
   }
   PetscCall(write_table(fd, v, tmp, "joints", joints, kJoint, 2 * kDim));
@@ -457,9 +489,11 @@ PetscErrorCode ReadCheckpoint(FDem fd, TS ts, Vec U)
   PetscCheck(has_format, comm, PETSC_ERR_FILE_UNEXPECTED, "%s (option -fdem_restart) is not a checkpoint of this program", path);
   char *format;
   PetscCall(attr("format", PETSC_STRING, &format));
-  const bool same_format = !std::strcmp(format, kFormat);
+  std::string found = format;
   PetscCall(PetscFree(format));
-  PetscCheck(same_format, comm, PETSC_ERR_FILE_UNEXPECTED, "%s (option -fdem_restart) is a checkpoint of another version of this program", path);
+  PetscCheck(found == kFormat, comm, PETSC_ERR_FILE_UNEXPECTED,
+             "%s (option -fdem_restart) is a checkpoint of another version of this program (format \"%s\", this one reads \"%s\"): rerun from the start, or restart with the version that wrote it",
+             path, found.c_str(), kFormat);
 
   // Fingerprint: refuse another mesh, other parameters or another step.
   PetscInt cells, joints, step, ranks, have_prev, searches;
@@ -493,6 +527,8 @@ PetscErrorCode ReadCheckpoint(FDem fd, TS ts, Vec U)
   PetscCall(attr("ranks", PETSC_INT, &ranks));
   PetscCall(attr("energy_initial", PETSC_REAL, &fd->energy_initial));
   PetscCall(attr("energy_scale", PETSC_REAL, &fd->energy_scale));
+  PetscCall(attr("energy_exchanged", PETSC_REAL, &fd->energy_exchanged));
+  for (const StartTerm &s : kStartTerms) PetscCall(attr(("energy_start_" + std::string(s.name)).c_str(), PETSC_REAL, &(fd->energy_start.*s.term)));
   PetscCall(attr("have_prev_power", PETSC_INT, &have_prev));
   PetscCall(attr("next_output_time", PETSC_REAL, &fd->next_output_time));
   PetscCall(attr("next_output_index", PETSC_INT, &fd->next_output_index));
@@ -530,10 +566,15 @@ PetscErrorCode ReadCheckpoint(FDem fd, TS ts, Vec U)
     const PetscInt row  = find_row(table, kJoint, 2 * kDim, key);
     PetscCheck(row >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "The checkpoint %s (option -fdem_restart) has no joint from (%g, %g) to (%g, %g): it is from another mesh", path, (double)key[0],
                (double)key[1], (double)key[2], (double)key[3]);
-    const PetscReal *r          = &table[(size_t)kJoint * row];
-    J.damage[2 * j + (swap ? 1 : 0)] = r[2 * kDim];
-    J.damage[2 * j + (swap ? 0 : 1)] = r[2 * kDim + 1];
-    J.released[j]                    = r[2 * kDim + 2];
+    const PetscReal *r = &table[(size_t)kJoint * row];
+    for (int k = 0; k < 2; ++k) {
+      const int i         = swap ? 1 - k : k;
+      J.damage[2 * j + i] = r[2 * kDim + k];
+      if (J.mixed_mode)
+        for (int c = 0; c < 2; ++c) J.gap_committed[4 * j + 2 * i + c] = r[2 * kDim + 4 + 2 * k + c];
+    }
+    J.released[j]   = r[2 * kDim + 2];
+    J.dissipated[j] = r[2 * kDim + 3];
   }
   J.n_broken = J.n_broken_points = 0;
   for (PetscInt j = 0; j < J.size(); ++j) {
