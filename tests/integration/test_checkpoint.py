@@ -73,7 +73,7 @@ whole1 = compare_restart("1 rank", 1, [], fields=True)
 args = BASE + ["-fdem_write_fields", "0"]
 _, out = T.run(args + ["-fdem_checkpoint_interval", "5e-6", "-ts_max_time", "6e-6"])
 # Refusals: another mesh, other material options, another step; a fresh run over checkpoints.
-ck = os.path.join(out, "checkpoint_00001999.h5")
+ck = os.path.join(out, checkpoints(out)[0])  # at 5 us
 short = ["-ts_max_time", "1e-8"]
 for what, extra, words in [("another mesh", ["-fdem_mesh_size_factor", "1.3"], "mesh with"),
                            ("another tensile strength", ["-fdem_glass_tensile_strength", "31e6"], "other material, joint"),

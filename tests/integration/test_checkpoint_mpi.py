@@ -68,7 +68,7 @@ compare_restart("2 ranks", 2, SIMPLE)
 args = BASE + ["-fdem_write_fields", "0"]
 _, whole1 = T.run(args + ["-ts_max_time", "1.15e-5"])
 _, out = T.run(args + ["-fdem_checkpoint_interval", "5e-6", "-ts_max_time", "6e-6"])
-T.run(args + ["-fdem_restart", os.path.join(out, "checkpoint_00001999.h5"), "-ts_max_time", "1.15e-5"], out=out, ranks=2)
+T.run(args + ["-fdem_restart", os.path.join(out, checkpoints(out)[0]), "-ts_max_time", "1.15e-5"], out=out, ranks=2)
 a, b = T.csv(whole1 + "/history.csv"), T.csv(out + "/history.csv")
 T.check(len(a) == len(b) and len(a) > 200 and np.array_equal(a["step"], b["step"]), "1 -> 2 ranks: the same %d history rows" % len(b))
 worst = max(abs(a[c] - b[c]).max() / abs(a[c]).max() for c in a.dtype.names if abs(a[c]).max() > 0)

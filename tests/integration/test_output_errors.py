@@ -28,7 +28,7 @@ def first_error(p):
 
 for what, extra, name in [("history.csv", ["-fdem_write_fields", "0", "-fdem_history_interval", "1"], "history.csv"),
                           ("fields.h5", ["-fdem_write_fields", "1"], "fields.h5"),
-                          ("a checkpoint", ["-fdem_write_fields", "0", "-fdem_checkpoint_interval", "5e-6"], "checkpoint_00001999.h5")]:
+                          ("a checkpoint", ["-fdem_write_fields", "0", "-fdem_checkpoint_interval", "5e-6"], "checkpoint_")]:
     out = T.temporary_dir()
     p = limited(BASE + extra, out)
     msg = first_error(p)
