@@ -5,8 +5,10 @@ between steps (docs/OUTPUT.md "checkpoint_NNNNNNNN.h5", format 2):
 - mixed mode (fs > 0, decision 5): each joint's dissipation is accumulated step by
   step from the opening and slip of its points at the last accepted step. The case is
   test_mixed_mode_energy's sheared bar (bar-spall pulled apart while its ends are
-  sheared), checkpointed at 2.5 us while damage grows (11 damaged, 3 broken joints,
-  a third of the final fracture energy) and restarted: its history.csv must be the
+  sheared), checkpointed at 2.4 us while damage grows (11 damaged, 2 broken joints,
+  a quarter of the final fracture energy; the dissipation grows in every step around
+  the checkpoint's, so the first step after the restart starts from the committed
+  gaps) and restarted: its history.csv must be the
   uninterrupted run's byte for byte, at 1 rank and at 2 ranks (the joints shared by
   the ranks take the owner's values). Bit-identical is the right tolerance: a
   restart that loses the accumulated dissipation starts fracture_dissipated again
@@ -49,11 +51,11 @@ for ranks in [1, 2]:
     label = "mixed mode, %d rank(s)" % ranks
     args = MIXED + (SIMPLE if ranks > 1 else [])
     _, whole = T.run(args, ranks=ranks)
-    _, out = T.run(args + ["-fdem_checkpoint_interval", "2.5e-6"], ranks=ranks)
+    _, out = T.run(args + ["-fdem_checkpoint_interval", "2.4e-6"], ranks=ranks)
     ck = os.path.join(out, checkpoints(out)[0])
     T.run(args + ["-fdem_restart", ck], out=out, ranks=ranks)
     h = T.csv(whole + "/history.csv")
-    k = h["time"].searchsorted(2.5e-6)
+    k = h["time"].searchsorted(2.4e-6)
     T.check(h["damaged_joints"][k] > h["broken_joints"][k] > 0 and 0.2 < h["fracture_dissipated"][k] / h["fracture_dissipated"][-1] < 0.8
             and h["broken_joints"][-1] > h["broken_joints"][k],
             "%s: at the checkpoint (%s) %d joints damaged, %d broken, %.2f of the final fracture energy; %d broken at the end"
