@@ -22,7 +22,17 @@ they are compared within 1e-12 (the round-off of the unshifted sums, d = 0)
 strain energy being the sum of many such terms), i.e. 5e-12 at 1 m and
 4.4e-9 at 1000 m; measured 1.5e-13, 1.8e-12, 4.6e-11 at 1, 10, 1000 m. The
 old code gets the critical step 2.3 times too large at 1 m, 2700 times at
-10 m, and every shifted run blows up."""
+10 m, and every shifted run blows up.
+
+Contact keeps absolute positions (decision 19): two steel discs
+(tests/integration/two_discs.opts, the left one moved 8 mm closer and
+thrown at 20 m/s so that they collide within 0.25 ms) shifted by 1000 m
+collide the same way. The overlaps see the coordinates' round-off,
+eps d = 2.2e-13 m, against penetrations of ~6e-7 m (the peak contact
+energy 6.8 J ~ 3 Ep t w delta^2 / h over a contact width w ~ 3 mm, h = 1 mm,
+Ep = 2e12 Pa): 4e-7 of each overlap; energies are compared within 1e-6 of
+the largest energy and probe velocities within 1e-6 of the impact speed
+(measured: 9e-9 and 1.3e-8)."""
 import os
 import numpy as np
 import fdemtest as T
@@ -35,16 +45,16 @@ import subprocess
 subprocess.run(["gmsh", os.path.join(T.ROOT, "examples/bar-spall/bar-spall.geo"), "-2", "-format", "msh22",
                 "-o", base], check=True, capture_output=True)
 lines = open(base).read().split("\n")
-first = lines.index("$Nodes") + 2
-count = int(lines[first - 1])
 
 
-def shifted(d):
+def shifted(d, lines=lines, name="bar-spall", move=lambda x: x):
+    """The mesh with every node at move(x) + (d, d), each coordinate rounded once."""
+    first = lines.index("$Nodes") + 2
     out = list(lines)
-    for i in range(first, first + count):
+    for i in range(first, first + int(lines[first - 1])):
         tag, x, y, z = out[i].split()
-        out[i] = "%s %r %r %s" % (tag, float(x) + d, float(y) + d, z)
-    path = os.path.join(work, "bar-spall-%g.msh" % d)
+        out[i] = "%s %r %r %s" % (tag, move(float(x)) + d, float(y) + d, z)
+    path = os.path.join(work, "%s-%g.msh" % (name, d))
     open(path, "w").write("\n".join(out))
     return path
 
@@ -83,4 +93,30 @@ for d in [1, 10, 1000]:
     T.check(err < tol, "shift %g m: energies agree to %.2e of the largest energy (%.1e)" % (d, err, tol))
     T.check(np.array_equal(h["broken_joints"], h0["broken_joints"]),
             "shift %g m: broken joints %d at the end, the same at every history row" % (d, h["broken_joints"][-1]))
+
+# Contact from absolute positions, 1000 m out.
+discs = os.path.join(work, "two-discs.msh")
+subprocess.run(["gmsh", os.path.join(T.ROOT, "tests/integration/meshes/two-discs.geo"), "-2", "-format", "msh22",
+                "-o", discs], check=True, capture_output=True)
+disc_lines = open(discs).read().split("\n")
+hist, probes = {}, {}
+for d in [0, 1000]:
+    mesh = shifted(d, disc_lines, "two-discs", lambda x: x + 8e-3 if x < 0 else x) # left disc 8 mm closer: 2 mm gap
+    _, out = T.run(["-options_file", "tests/integration/two_discs.opts", "-fdem_mesh", mesh,
+                    "-fdem_disc_left_initial_velocity", "20,0", "-ts_max_time", "0.25e-3", "-fdem_history_interval", "20",
+                    "-fdem_probe_L", "%r,%r" % (-0.007 + d, 0.0 + d), "-fdem_probe_R", "%r,%r" % (0.015 + d, 0.0 + d),
+                    "-fdem_progress_interval", "0"])
+    hist[d], probes[d] = T.csv(out + "/history.csv"), T.csv(out + "/probes.csv")
+a, b = hist[0], hist[1000]
+T.check(a["contact"].max() > 0 and probes[0]["R_vx"][-1] > 10, # equal masses: the right disc takes the speed
+        "discs collide: peak contact energy %.3g J of %.3g J kinetic, right disc at %.2f m/s after"
+        % (a["contact"].max(), a["kinetic"][0], probes[0]["R_vx"][-1]))
+ok = len(a) == len(b)
+T.check(ok, "discs shifted 1000 m: the same %d history rows" % len(a))
+if ok:
+    scale = max(a["kinetic"].max(), a["elastic"].max())
+    err = max(np.abs(a[n] - b[n]).max() for n in ["kinetic", "elastic", "contact", "total_energy"]) / scale
+    T.check(err < 1e-6, "discs shifted 1000 m: energies agree to %.2e of the largest energy (1e-6)" % err)
+    verr = max(np.abs(probes[0][n] - probes[1000][n]).max() for n in ["L_vx", "L_vy", "R_vx", "R_vy"]) / 20.0
+    T.check(verr < 1e-6, "discs shifted 1000 m: probe velocities agree to %.2e of the impact speed (1e-6)" % verr)
 T.finish()
