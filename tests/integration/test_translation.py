@@ -22,7 +22,8 @@ they are compared within 1e-12 (the round-off of the unshifted sums, d = 0)
 strain energy being the sum of many such terms), i.e. 5e-12 at 1 m and
 4.4e-9 at 1000 m; measured 1.5e-13, 1.8e-12, 4.6e-11 at 1, 10, 1000 m. The
 old code gets the critical step 2.3 times too large at 1 m, 2700 times at
-10 m, and every shifted run blows up.
+10 m, and every shifted run blows up; its discs 1000 m out differ by 5e-3
+in energy and 1e-2 in velocity (their element strains from positions).
 
 Contact keeps absolute positions (decision 19): two steel discs
 (tests/integration/two_discs.opts, the left one moved 8 mm closer and
