@@ -100,7 +100,7 @@ TEST(LibraryAPI, PrefixOwnTSAndExternalForce)
   PetscInt ncells, njoints;
   ASSERT_EQ(FDemGetNumElements(fd, &ncells, &njoints), 0);
   // Every triangle gmsh wrote (the .geo is meshed into the output directory) is an element.
-  EXPECT_EQ(ncells, count_msh_triangles("/tmp/fdem-unit-api/mesh.msh"));
+  EXPECT_EQ(ncells, count_msh_triangles(std::string(FDEM_TEST_OUTPUT_DIR) + "/lib_/mesh.msh"));
   EXPECT_GT(ncells, 0);
   ASSERT_EQ(FDemCreateState(fd, &U), 0);
   // At the reference state every force vanishes exactly (no strain, no opening).
@@ -187,7 +187,7 @@ TEST(LibraryAPI, HostForceDoesNotChangeTheCriticalStep)
   for (int i = 0; i < 2; ++i) {
     const std::string P = i ? "-hfb_fdem_" : "-hfa_fdem_";
     set((P + "mesh").c_str(), kSource + "/examples/bar-spall/bar-spall.geo");
-    set((P + "output_dir").c_str(), "/tmp/fdem-unit-api");
+    set((P + "output_dir").c_str(), std::string(FDEM_TEST_OUTPUT_DIR) + "/" + P.substr(1, 4)); // one per FDem: cases may run side by side
     set((P + "write_fields").c_str(), "0");
     set((P + "progress_interval").c_str(), "0");
     for (auto kv : {std::pair<const char *, const char *>{"density", "2500"}, {"youngs_modulus", "70e9"}, {"poisson_ratio", "0.2"},
