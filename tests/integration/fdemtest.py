@@ -67,3 +67,24 @@ def last_step_joints(out):
         if "joints" not in g:
             return np.zeros((0, 2, 2)), np.zeros(0)
         return g["joints/coordinates"][:].reshape(-1, 2, 2), g["joints/damage"][:].ravel()
+
+
+# A deterministic partition at 2 ranks (PTScotch's vary between runs, which changes the
+# global energy sums in their last digit): for byte-for-byte comparisons across runs.
+SIMPLE = ["-petscpartitioner_type", "simple"]
+
+
+def same_bytes(a, b):
+    with open(a, "rb") as fa, open(b, "rb") as fb:
+        return fa.read() == fb.read()
+
+
+def rows(path):
+    """Data rows of a CSV file with a header line."""
+    with open(path) as f:
+        return sum(1 for _ in f) - 1
+
+
+def checkpoints(out):
+    """The checkpoint files of an output directory, oldest first."""
+    return sorted(n for n in os.listdir(out) if n.startswith("checkpoint_") and n.endswith(".h5"))

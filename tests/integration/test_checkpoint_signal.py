@@ -9,26 +9,11 @@ import signal
 import subprocess
 import time
 
-import numpy as np
 import fdemtest as T
+from fdemtest import SIMPLE, same_bytes, checkpoints
 
 # To 12 us (contact from 8.6 us, the first damaged joints): the signal comes at about 5 us.
 BASE = ["-options_file", "tests/integration/beam_short.opts", "-fdem_progress_interval", "0", "-ts_max_time", "1.2e-5"]
-SIMPLE = ["-petscpartitioner_type", "simple"]
-
-
-def same_bytes(a, b):
-    with open(a, "rb") as fa, open(b, "rb") as fb:
-        return fa.read() == fb.read()
-
-
-def rows(path):
-    with open(path) as f:
-        return sum(1 for _ in f) - 1
-
-
-def checkpoints(out):
-    return sorted(n for n in os.listdir(out) if n.startswith("checkpoint_") and n.endswith(".h5"))
 
 
 def sigterm_run(ranks, extra, whole):

@@ -24,21 +24,12 @@ import os
 import shutil
 
 import fdemtest as T
+from fdemtest import SIMPLE, same_bytes, checkpoints
 
 MIXED = ["-options_file", "examples/bar-spall/bar-spall.opts", "-fdem_bar_shear_strength", "17.9e6",
          "-fdem_output_interval", "0", "-fdem_write_fields", "0", "-fdem_progress_interval", "0", "-fdem_energy_tolerance", "0",
          "-fdem_bar_initial_velocity", "-1,-3", "-fdem_bar_initial_velocity_gradient", "100,0,300,0",
          "-fdem_left_velocity", "-1,-3", "-fdem_right_velocity", "1,3"]
-SIMPLE = ["-petscpartitioner_type", "simple"]  # a deterministic partition at 2 ranks (PTScotch's vary between runs)
-
-
-def same_bytes(a, b):
-    with open(a, "rb") as fa, open(b, "rb") as fb:
-        return fa.read() == fb.read()
-
-
-def checkpoints(out):
-    return sorted(n for n in os.listdir(out) if n.startswith("checkpoint_") and n.endswith(".h5"))
 
 
 def first_error(p, out):
