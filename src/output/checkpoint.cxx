@@ -363,6 +363,27 @@ PetscErrorCode CheckpointSetFromOptions(FDem fd, PetscOptionItems *PetscOptionsO
   PetscFunctionReturn(0);
 }
 
+// The run's scalar state (energy check, accounting, output cursors), written and read
+// through one list so that the two cannot drift apart. attr(name, type, pointer).
+template <class Attr>
+PetscErrorCode run_state_attributes(FDem fd, PetscInt &have_prev, PetscInt &searches, Attr &&attr)
+{
+  PetscFunctionBeginUser;
+  PetscCall(attr("energy_initial", PETSC_REAL, &fd->energy_initial));
+  PetscCall(attr("energy_scale", PETSC_REAL, &fd->energy_scale));
+  PetscCall(attr("energy_exchanged", PETSC_REAL, &fd->energy_exchanged));
+  for (const StartTerm &s : kStartTerms) PetscCall(attr(("energy_start_" + std::string(s.name)).c_str(), PETSC_REAL, &(fd->energy_start.*s.term)));
+  PetscCall(attr("have_prev_power", PETSC_INT, &have_prev));
+  PetscCall(attr("next_output_time", PETSC_REAL, &fd->next_output_time));
+  PetscCall(attr("next_output_index", PETSC_INT, &fd->next_output_index));
+  PetscCall(attr("next_checkpoint_time", PETSC_REAL, &fd->next_checkpoint_time));
+  PetscCall(attr("output_count", PETSC_INT, &fd->output_count));
+  PetscCall(attr("history_rows", PETSC_INT, &fd->history_rows));
+  PetscCall(attr("probes_rows", PETSC_INT, &fd->probes_rows));
+  PetscCall(attr("contact_searches", PETSC_INT, &searches));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode WriteCheckpoint(FDem fd, TS ts, PetscInt step, PetscReal t, Vec U)
 {
   MPI_Comm    comm = PetscObjectComm((PetscObject)fd);
@@ -382,7 +403,8 @@ PetscErrorCode WriteCheckpoint(FDem fd, TS ts, PetscInt step, PetscReal t, Vec U
   std::string keys;
   PetscCall(key_checksum(fd, &keys));
   const std::string params = params_checksum(fd);
-  const PetscInt    have_prev = fd->have_prev_power, searches = fd->contact ? fd->contact->searches : 0, ranks = size;
+  PetscInt          have_prev = fd->have_prev_power, searches = fd->contact ? fd->contact->searches : 0;
+  const PetscInt    ranks = size;
   PetscCall(attr("format", PETSC_STRING, kFormat));
   PetscCall(attr("step", PETSC_INT, &step));
   PetscCall(attr("time", PETSC_REAL, &t));
@@ -392,18 +414,7 @@ PetscErrorCode WriteCheckpoint(FDem fd, TS ts, PetscInt step, PetscReal t, Vec U
   PetscCall(attr("cell_key_checksum", PETSC_STRING, keys.c_str()));
   PetscCall(attr("parameter_checksum", PETSC_STRING, params.c_str()));
   PetscCall(attr("ranks", PETSC_INT, &ranks));
-  PetscCall(attr("energy_initial", PETSC_REAL, &fd->energy_initial));
-  PetscCall(attr("energy_scale", PETSC_REAL, &fd->energy_scale));
-  PetscCall(attr("energy_exchanged", PETSC_REAL, &fd->energy_exchanged));
-  for (const StartTerm &s : kStartTerms) PetscCall(attr(("energy_start_" + std::string(s.name)).c_str(), PETSC_REAL, &(fd->energy_start.*s.term)));
-  PetscCall(attr("have_prev_power", PETSC_INT, &have_prev));
-  PetscCall(attr("next_output_time", PETSC_REAL, &fd->next_output_time));
-  PetscCall(attr("next_output_index", PETSC_INT, &fd->next_output_index));
-  PetscCall(attr("next_checkpoint_time", PETSC_REAL, &fd->next_checkpoint_time));
-  PetscCall(attr("output_count", PETSC_INT, &fd->output_count));
-  PetscCall(attr("history_rows", PETSC_INT, &fd->history_rows));
-  PetscCall(attr("probes_rows", PETSC_INT, &fd->probes_rows));
-  PetscCall(attr("contact_searches", PETSC_INT, &searches));
+  PetscCall(run_state_attributes(fd, have_prev, searches, attr));
 
   // Cells: key, state, initial state (for the work of gravity), the scheme's cached [v; a].
   Vec rhs = fd->restart_rhs;
@@ -525,18 +536,7 @@ PetscErrorCode ReadCheckpoint(FDem fd, TS ts, Vec U)
              "The checkpoint %s (option -fdem_restart) was written with a time step of %.9g s, this run's is %.9g s: restart with the checkpointed run's -ts_dt or -fdem_dt_fraction", path,
              (double)dt, (double)dt_now);
   PetscCall(attr("ranks", PETSC_INT, &ranks));
-  PetscCall(attr("energy_initial", PETSC_REAL, &fd->energy_initial));
-  PetscCall(attr("energy_scale", PETSC_REAL, &fd->energy_scale));
-  PetscCall(attr("energy_exchanged", PETSC_REAL, &fd->energy_exchanged));
-  for (const StartTerm &s : kStartTerms) PetscCall(attr(("energy_start_" + std::string(s.name)).c_str(), PETSC_REAL, &(fd->energy_start.*s.term)));
-  PetscCall(attr("have_prev_power", PETSC_INT, &have_prev));
-  PetscCall(attr("next_output_time", PETSC_REAL, &fd->next_output_time));
-  PetscCall(attr("next_output_index", PETSC_INT, &fd->next_output_index));
-  PetscCall(attr("next_checkpoint_time", PETSC_REAL, &fd->next_checkpoint_time));
-  PetscCall(attr("output_count", PETSC_INT, &fd->output_count));
-  PetscCall(attr("history_rows", PETSC_INT, &fd->history_rows));
-  PetscCall(attr("probes_rows", PETSC_INT, &fd->probes_rows));
-  PetscCall(attr("contact_searches", PETSC_INT, &searches));
+  PetscCall(run_state_attributes(fd, have_prev, searches, attr));
   fd->have_prev_power = have_prev ? PETSC_TRUE : PETSC_FALSE;
   if (fd->contact) fd->contact->searches = searches;
 
