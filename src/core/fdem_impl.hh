@@ -178,6 +178,7 @@ struct _p_FDem {
   PetscReal next_checkpoint_time = 0;
   char      restart_file[PETSC_MAX_PATH_LEN] = "";
   PetscInt  restart_step = -1;         // step of the checkpoint this run continued from (-1: fresh run)
+  PetscReal progress_start_time = 0;   // time of the restart step (0: fresh run), for the time-left estimate
   PetscBool restart_monitor_pending = PETSC_FALSE; // the monitor call of the restart step is skipped (its rows are on disk)
   Vec       restart_rhs = nullptr;     // the central-difference scheme's cached [v; a] at the restart state
   PetscBool catch_signals = PETSC_FALSE; // FDemCatchSignals: SIGINT/SIGTERM stop at a step with a checkpoint

@@ -402,6 +402,7 @@ PetscErrorCode OutputMonitor(TS ts, PetscInt step, PetscReal t, Vec U, void *ctx
   if (fd->restart_monitor_pending) {
     fd->restart_monitor_pending = PETSC_FALSE;
     if (step == fd->restart_step) { // a restart: this step's rows and fields are on disk already
+      fd->progress_start_time = t;    // the time left is estimated from this run's own pace
       PetscCall(PetscLogEventEnd(EV_Output, 0, 0, 0, 0));
       PetscFunctionReturn(0);
     }
@@ -434,9 +435,11 @@ PetscErrorCode OutputMonitor(TS ts, PetscInt step, PetscReal t, Vec U, void *ctx
     PetscCall(TSGetMaxSteps(ts, &maxsteps));
     PetscCall(TSGetTimeStep(ts, &dt));
     const double wall = now - fd->wall_start;
-    double frac = t / tmax;
-    if (maxsteps < PETSC_MAX_INT) frac = std::max(frac, (double)step / maxsteps);
-    const double left = frac > 0 ? wall * (1 - frac) / frac : 0;
+    // Fraction of this run's share done (a restart's wall clock starts at its checkpoint).
+    const PetscReal t0 = fd->progress_start_time, s0 = fd->restart_step > 0 ? (PetscReal)fd->restart_step : 0;
+    double frac = (t - t0) / (tmax - t0);
+    if (maxsteps < PETSC_MAX_INT) frac = std::max(frac, (double)(step - s0) / (double)(maxsteps - s0));
+    const double left = frac > 0 ? std::max(0.0, wall * (1 - frac) / frac) : 0;
     PetscCall(PetscPrintf(comm, "step %8" PetscInt_FMT "  t %.4e s  dt %.3e s  KE %.4e  EL %.4e  JE %.4e  FR %.4e  Etot %.6e J  broken %" PetscInt_FMT
                           "  wall %.1f s  left ~%.1f s\n",
                           step, (double)t, (double)dt, (double)E.kinetic, (double)E.elastic, (double)E.joint_elastic, (double)E.fracture_dissipated, (double)E.total,
