@@ -14,7 +14,6 @@ printed.
     /usr/bin/python3 plot_history.py OUTPUT_DIR [-o PNG]
 """
 
-import argparse
 import os
 import sys
 
@@ -35,7 +34,7 @@ def energy_scale(h):
     return float(np.max(np.abs(np.concatenate(terms))))
 
 
-def plot(h, png, title=None):
+def plot(h, png, title=None, reference=None, label=None, ref_label=None):
     plt = fdem_io.use_agg()
     t = h["time"]
     if h.nrows == 0:
@@ -65,7 +64,12 @@ def plot(h, png, title=None):
         if not abs(ref) > 0:
             ref, how = np.max(np.abs(ke)), "maximum"
         if abs(ref) > 0:
-            b.plot(tt, ke / ref, color=STYLE["kinetic"])
+            b.plot(tt, ke / ref, color=STYLE["kinetic"], label=label)
+            if reference is not None and "kinetic" in reference and abs(reference["kinetic"][0]) > 0:
+                # The reference normalised by its own initial value: runs of one case on other meshes
+                # or steps start with slightly different kinetic energies (a polygonal disc).
+                b.plot(reference["time"] * fac, reference["kinetic"] / reference["kinetic"][0], color="0.45", ls="--", label=ref_label)
+                b.legend(fontsize=8)
             b.set_ylabel("kinetic / %s kinetic (%.4g J)" % (how, ref))
             summary["kinetic_final_normalised"] = ke[-1] / ref
         else:
@@ -78,7 +82,11 @@ def plot(h, png, title=None):
     scale = energy_scale(h)
     if "total_energy" in h and scale > 0:
         err = (h["total_energy"] - h["total_energy"][0]) / scale
-        c.plot(tt, err, color="k")
+        c.plot(tt, err, color="k", label=label)
+        rscale = energy_scale(reference) if reference is not None and "total_energy" in reference else 0
+        if rscale > 0:
+            c.plot(reference["time"] * fac, (reference["total_energy"] - reference["total_energy"][0]) / rscale, color="0.45", ls="--", label=ref_label)
+            c.legend(fontsize=8)
         c.axhline(0, color="0.6", lw=0.8)
         c.set_ylabel("(total - total[0]) / %.4g J" % scale)
         summary["balance_error_max"] = float(np.max(np.abs(err)))
@@ -93,6 +101,9 @@ def plot(h, png, title=None):
     for col, sty in (("broken_joints", "k-"), ("damaged_joints", "C3--")):
         if col in h:
             d.plot(tt, h[col], sty, label=col.replace("_", " "), drawstyle="steps-post")
+            if reference is not None and col in reference:
+                d.plot(reference["time"] * fac, reference[col], color="0.45", ls="--" if sty.endswith("--") else "-", lw=0.9,
+                       label="%s (%s)" % (col.replace("_", " "), ref_label), drawstyle="steps-post")
             drew = True
     if drew:
         d.legend(fontsize=8)
@@ -115,10 +126,15 @@ def main():
     ap.add_argument("output_dir", help="solver output directory containing history.csv")
     ap.add_argument("-o", "--output", help="PNG to write (default OUTPUT_DIR/history.png)")
     ap.add_argument("--title", help="figure title (default: the history.csv path)")
+    ap.add_argument("--reference", metavar="OTHER_DIR", help="second run to overlay in (b)-(d), dashed grey")
+    ap.add_argument("--label", help="legend label of this run (default: directory name)")
+    ap.add_argument("--ref-label", help="legend label of the reference (default: directory name)")
     args = ap.parse_args()
     h = fdem_io.read_history(args.output_dir)
     png = args.output or os.path.join(args.output_dir, "history.png")
-    s = plot(h, png, args.title)
+    ref = fdem_io.read_history(args.reference) if args.reference else None
+    name = lambda d: os.path.basename(os.path.normpath(d))
+    s = plot(h, png, args.title, ref, args.label or name(args.output_dir), args.ref_label or (name(args.reference) if ref is not None else None))
     parts = ["rows=%d" % h.nrows]
     if "kinetic_final_normalised" in s:
         parts.append("kinetic_final/ref=%.6g" % s["kinetic_final_normalised"])

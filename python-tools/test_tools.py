@@ -247,6 +247,12 @@ def do_checks(outdir, refdir, expected, pngdir, tmp):
         ke = float(re.search(r"kinetic_final/ref=([-+.eE0-9]+)", out).group(1))
         check("plot_history balance error = 1e-3 (synthetic drift)", abs(err - 1e-3) < 1e-6, "%.6g" % err)
         check("plot_history final kinetic/initial = 0.4", abs(ke - 0.4) < 1e-6, "%.6g" % ke)
+    # A second run overlaid (the same directory stands in for it): the figures are this run's own.
+    png2 = os.path.join(pngdir, "history-vs.png")
+    out2 = run_ok("plot_history.py --reference", "plot_history.py", outdir, "--reference", outdir, "--ref-label", "other", "-o", png2)
+    check_png("plot_history.py --reference PNG", png2)
+    if out and out2:
+        check("plot_history --reference keeps this run's summary", out2.split("(", 1)[1] == out.split("(", 1)[1], out2.strip())
 
     # ---- plot_probes --------------------------------------------------------------
     png = os.path.join(pngdir, "probes.png")
