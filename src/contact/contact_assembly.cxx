@@ -262,6 +262,20 @@ PetscErrorCode gather_active(FDem fd, const PetscScalar *u)
   PetscFunctionReturn(0);
 }
 
+// Element keys of the candidate pairs of the last search, and whether each touched before
+// it (`touched`: sorted keys of the pairs touching then; keys survive a new active set).
+void set_pair_keys(ContactState &C, const std::vector<std::array<PetscReal, 4>> &touched)
+{
+  const auto &pairs = C.grid.pairs();
+  C.pair_keys.resize(pairs.size());
+  C.pair_touched.resize(pairs.size());
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const PetscReal *ri = &C.records[kRecord * pairs[p].first], *rj = &C.records[kRecord * pairs[p].second];
+    C.pair_keys[p]    = {ri[0], ri[1], rj[0], rj[1]};
+    C.pair_touched[p] = std::binary_search(touched.begin(), touched.end(), C.pair_keys[p]);
+  }
+}
+
 // A restart's first evaluation: the search of the checkpointed run again, from
 // its coordinates, so the candidate list (and its order), the rebuild test and
 // the touching flags are the ones the uninterrupted run has.
@@ -282,14 +296,7 @@ PetscErrorCode restore_search(FDem fd)
     SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Contact search of the checkpoint failed (%s): the checkpoint (option -fdem_restart) is damaged", ex.what());
   }
   std::sort(C.restore_touched.begin(), C.restore_touched.end());
-  const auto &pairs = C.grid.pairs();
-  C.pair_keys.resize(pairs.size());
-  C.pair_touched.resize(pairs.size());
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    const PetscReal *ri = &C.records[kRecord * pairs[p].first], *rj = &C.records[kRecord * pairs[p].second];
-    C.pair_keys[p]    = {ri[0], ri[1], rj[0], rj[1]};
-    C.pair_touched[p] = std::binary_search(C.restore_touched.begin(), C.restore_touched.end(), C.pair_keys[p]);
-  }
+  set_pair_keys(C, C.restore_touched);
   C.search_xy.swap(C.restore_xy);
   C.restore_xy.clear();
   C.restore_keys.clear();
@@ -447,14 +454,7 @@ PetscErrorCode ContactForces(FDem fd, const PetscScalar *u, bool energy)
     } catch (const std::exception &ex) {
       SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED, "Contact detection failed (%s): the state has probably blown up; reduce -ts_dt", ex.what());
     }
-    const auto &pairs = C.grid.pairs();
-    C.pair_keys.resize(pairs.size());
-    C.pair_touched.resize(pairs.size());
-    for (size_t p = 0; p < pairs.size(); ++p) {
-      const PetscReal *ri = &C.records[kRecord * pairs[p].first], *rj = &C.records[kRecord * pairs[p].second];
-      C.pair_keys[p]    = {ri[0], ri[1], rj[0], rj[1]};
-      C.pair_touched[p] = std::binary_search(touched.begin(), touched.end(), C.pair_keys[p]);
-    }
+    set_pair_keys(C, touched);
     C.search_xy  = C.xy;
     C.grid_valid = true;
     C.searches++;

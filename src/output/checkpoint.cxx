@@ -129,6 +129,18 @@ PetscInt find_row(const std::vector<PetscReal> &t, int w, int nk, const PetscRea
   return -1;
 }
 
+// The vector a table is written from or read into: every row on rank 0, w values a row.
+PetscErrorCode create_table_vec(MPI_Comm comm, PetscMPIInt rank, PetscInt rows, int w, const char *name, Vec *x)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecCreate(comm, x));
+  PetscCall(VecSetSizes(*x, rank == 0 ? rows * w : 0, PETSC_DETERMINE));
+  PetscCall(VecSetBlockSize(*x, w));
+  PetscCall(VecSetType(*x, VECSTANDARD));
+  PetscCall(PetscObjectSetName((PetscObject)*x, name));
+  PetscFunctionReturn(0);
+}
+
 // Rows (width w, key the first nk values) of every rank, sorted on rank 0,
 // written as dataset `name` with its row count as attribute `name`_rows.
 PetscErrorCode write_table(FDem fd, PetscViewer v, const char *path, const char *name, const std::vector<PetscReal> &mine, int w, int nk, bool unique = false,
@@ -172,11 +184,7 @@ PetscErrorCode write_table(FDem fd, PetscViewer v, const char *path, const char 
   if (rows == 0) PetscFunctionReturn(0);
   Vec          x;
   PetscScalar *a;
-  PetscCall(VecCreate(comm, &x));
-  PetscCall(VecSetSizes(x, rank == 0 ? rows * w : 0, PETSC_DETERMINE));
-  PetscCall(VecSetBlockSize(x, w));
-  PetscCall(VecSetType(x, VECSTANDARD));
-  PetscCall(PetscObjectSetName((PetscObject)x, name));
+  PetscCall(create_table_vec(comm, rank, rows, w, name, &x));
   PetscCall(VecGetArray(x, &a));
   std::copy(all.begin(), all.end(), a);
   PetscCall(VecRestoreArray(x, &a));
@@ -199,11 +207,7 @@ PetscErrorCode read_table(FDem fd, PetscViewer v, const char *path, const char *
   if (rows == 0) PetscFunctionReturn(0);
   Vec          x;
   PetscScalar *a;
-  PetscCall(VecCreate(comm, &x));
-  PetscCall(VecSetSizes(x, rank == 0 ? rows * w : 0, PETSC_DETERMINE));
-  PetscCall(VecSetBlockSize(x, w));
-  PetscCall(VecSetType(x, VECSTANDARD));
-  PetscCall(PetscObjectSetName((PetscObject)x, name));
+  PetscCall(create_table_vec(comm, rank, rows, w, name, &x));
   PetscCall(CheckedHDF5(comm, path, "read", [&]() { return VecLoad(x, v); }));
   if (rank == 0) {
     PetscCall(VecGetArray(x, &a));
