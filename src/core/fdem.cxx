@@ -568,6 +568,7 @@ PetscErrorCode FDemSetUp(FDem fd)
                  p.name.c_str(), p.components, mesh, fd->dim, fd->dim, fd->dim == 3 ? "x,y,z" : "x,y");
     PetscCheck(fd->dim == 2 || fd->thickness == 1.0, comm, PETSC_ERR_USER_INPUT, "-fdem_thickness %g: the thickness of a 2D model; mesh %s is 3D (its volumes are volumes): remove the option",
                (double)fd->thickness, mesh);
+    PetscCheck(fd->dim == 2 || !fd->plane_strain, comm, PETSC_ERR_USER_INPUT, "-fdem_plane_strain: plane strain is a 2D model; mesh %s is 3D: remove the option", mesh);
   }
   PetscCall(OptionNamesOfRegions(fd, &cells, &faces));
   PetscCall(PetscPushErrorHandler(FDemOptionErrorHandler, nullptr));

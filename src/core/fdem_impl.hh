@@ -40,6 +40,9 @@ struct Region {
   // Optional first clamped-beam mode velocity profile: v_y = amp * phi1((x-x0)/(x1-x0)).
   PetscReal   mode_profile[3] = {0, 0, 0};
   bool        has_mode_profile = false;
+  // Optional first clamped circular plate mode (3D): v_z = amp * W(r/a)/W(0) about (x0, y0), r <= a.
+  PetscReal   plate_mode[4] = {0, 0, 0, 0};
+  bool        has_plate_mode = false;
   kernels::ElasticConstants  elastic;
   kernels::CohesiveProperties cohesive;
   Material                    material = Material::elastic;

@@ -139,6 +139,14 @@ PetscErrorCode region_options(FDem fd, PetscOptionItems *PetscOptionsObject, Reg
     PetscCheck(r.mode_profile[1] > r.mode_profile[0], comm, PETSC_ERR_USER_INPUT, "%s: give x0,x1,vmax with x1 > x0", opt);
     r.has_mode_profile = true;
   }
+  PetscCall(OptionsRealVector(PetscOptionsObject, name("initial_velocity_plate_mode"),
+                              "x0,y0,a,vmax: z velocity of the first mode of a circular plate of radius a about (x0,y0), clamped at its rim (3D) (m, m, m, m/s)",
+                              "FDemSetUp", r.plate_mode, 4, "x0,y0,a,vmax in m, m, m, m/s", &set));
+  if (set) {
+    PetscCheck(fd->dim == 3, comm, PETSC_ERR_USER_INPUT, "%s: the mesh is 2D; the plate mode is a z velocity of a 3D mesh (use -fdem_%s_initial_velocity_beam_mode in 2D)", opt, r.name.c_str());
+    PetscCheck(r.plate_mode[2] > 0, comm, PETSC_ERR_USER_INPUT, "%s: give x0,y0,a,vmax with the plate radius a > 0", opt);
+    r.has_plate_mode = true;
+  }
   // Joints (fracturing regions only): METHOD Sec. 4.
   kernels::CohesiveProperties &c = r.cohesive;
   c.curve                        = fd->softening;

@@ -2,6 +2,8 @@
 // force evaluation behind it (METHOD.md Sec. 2, 6).
 #include "core/fdem_impl.hh"
 
+#include <cmath>
+
 namespace fdem {
 
 // Accelerations of prescribed and clamped dofs are zero; the work their
@@ -168,6 +170,10 @@ PetscErrorCode FDemCreateState(FDem fd, Vec *U)
   // Clamped-clamped beam, first mode: beta L = 4.730040745, sigma = (cosh - cos)/(sinh - sin).
   const PetscReal beta = 4.730040744862704, sig = (std::cosh(beta) - std::cos(beta)) / (std::sinh(beta) - std::sin(beta));
   auto mode = [&](PetscReal xi) { return std::cosh(beta * xi) - std::cos(beta * xi) - sig * (std::sinh(beta * xi) - std::sin(beta * xi)); };
+  // Clamped circular plate, first mode (thin plate): W = J0(lambda rho) - J0(lambda)/I0(lambda) I0(lambda rho),
+  // lambda the first root of J0 I1 + I0 J1 = 0 (lambda^2 = 10.2158).
+  const PetscReal lambda = 3.1962206165825413, ratio = std::cyl_bessel_j(0.0, lambda) / std::cyl_bessel_i(0.0, lambda);
+  auto plate_mode = [&](PetscReal rho) { return std::cyl_bessel_j(0.0, lambda * rho) - ratio * std::cyl_bessel_i(0.0, lambda * rho); };
   const PetscInt dim = fd->dim;
   for (PetscInt e = 0; e < fd->n_owned_cells; ++e) {
     const Region   &r  = fd->regions[fd->elem_region[e]];
@@ -182,6 +188,11 @@ PetscErrorCode FDemCreateState(FDem fd, Vec *U)
       if (r.has_mode_profile) {
         const PetscReal xi = (fd->node_X[dim * n] - r.mode_profile[0]) / (r.mode_profile[1] - r.mode_profile[0]);
         v[1] += (xi >= 0 && xi <= 1) ? r.mode_profile[2] * mode(xi) / mode(0.5) : 0.0;
+      }
+      if (r.has_plate_mode) {
+        const PetscReal dx = fd->node_X[dim * n] - r.plate_mode[0], dy = fd->node_X[dim * n + 1] - r.plate_mode[1];
+        const PetscReal rho = std::sqrt(dx * dx + dy * dy) / r.plate_mode[2];
+        v[2] += rho <= 1 ? r.plate_mode[3] * plate_mode(rho) / plate_mode(0) : 0.0;
       }
       for (int d = 0; d < dim; ++d) ul[fd->node_v[n] + d] += me * v[d];
     }
