@@ -340,19 +340,28 @@ PetscErrorCode vertex_owners(FDem fd)
 // ---- the local list: owned active elements and their halo ----------------
 
 // Record of owned element e from the local displacements u.
+// The moving part of element e's record: current coordinates x = X + u and velocities.
+void fill_motion(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r)
+{
+  const Layout &L = lay(fd);
+  const int     dim = L.dim, nen = L.nen;
+  for (int k = 0; k < nen; ++k)
+    for (int d = 0; d < dim; ++d) {
+      const PetscInt a = nen * e + k;
+      r[L.x + dim * k + d] = fd->elem_Xref[dim * a + d] + u[fd->elem_uoff[a] + d];
+      r[L.v + dim * k + d] = u[fd->elem_voff[a] + d];
+    }
+}
+
 void fill_record(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r)
 {
   const ContactState &C = *fd->contact;
   const Layout       &L = lay(fd);
   const int           dim = L.dim, nen = L.nen;
   for (int d = 0; d < dim; ++d) r[d] = fd->elem_key[dim * e + d];
+  fill_motion(fd, e, u, r);
   for (int k = 0; k < nen; ++k)
-    for (int d = 0; d < dim; ++d) {
-      const PetscInt a = nen * e + k;
-      r[L.x + dim * k + d] = fd->elem_Xref[dim * a + d] + u[fd->elem_uoff[a] + d];
-      r[L.v + dim * k + d] = u[fd->elem_voff[a] + d];
-      r[L.X + dim * k + d] = fd->elem_Xref[dim * a + d];
-    }
+    for (int d = 0; d < dim; ++d) r[L.X + dim * k + d] = fd->elem_Xref[dim * (nen * e + k) + d];
   r[L.region] = fd->elem_region[e];
   r[L.mask]   = intact_mask(fd, e);
   for (int c = 0; c < nen; ++c) r[L.group + c] = C.corner_group[nen * e + c];
@@ -386,15 +395,16 @@ bool overlap(const Box &a, const Box &b, int dim)
 }
 
 // Current coordinates and velocities of the owned active elements into their records.
+// Only the motion changes between searches: the rest of the record (the intact mask
+// asks joint_broken() per face) is not made again (it was 8.4% of C6's instructions).
 void refresh_owned(FDem fd, const PetscScalar *u)
 {
   ContactState &C = *fd->contact;
   const Layout &L = lay(fd);
-  PetscReal     r[64];
   for (size_t i = 0; i < C.local_active.size(); ++i) {
     const PetscInt s = C.own_pos[i];
-    fill_record(fd, C.local_active[i], u, r);
-    std::copy(r + L.x, r + L.x + L.moving, &C.records[L.record * s + L.x]);
+    PetscReal     *r = &C.records[L.record * s];
+    fill_motion(fd, C.local_active[i], u, r);
     std::copy(r + L.x, r + L.x + L.dn, &C.xy[L.dn * s]);
   }
 }
