@@ -67,6 +67,19 @@ def finish():
     print("all checks passed")
 
 
+def modal_frequency(t, v, shape, weights):
+    """Frequency of a free vibration started in one mode. v: probe velocities (one column
+    per probe), shape: the mode at the probes, weights: quadrature weights. The modal
+    velocity q = sum(v shape w) / sum(shape^2 w) (the projection filters the other modes)
+    first vanishes at a quarter period."""
+    q = (v * shape * weights).sum(1) / (shape * shape * weights).sum()
+    j = int(np.argmax(q < 0))
+    if j == 0:
+        raise SystemExit("FAIL: the modal velocity did not change sign: run longer")
+    tz = t[j - 1] + (t[j] - t[j - 1]) * q[j - 1] / (q[j - 1] - q[j])
+    return 1.0 / (4 * tz)
+
+
 def last_step_joints(out):
     """Damaged joints of the last output step: (segments (n,2,2), damage (n,))."""
     import h5py

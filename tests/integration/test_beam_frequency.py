@@ -21,12 +21,7 @@ def frequency(out):
     phi = np.cosh(BETA * xi) - np.cos(BETA * xi) - s * (np.sinh(BETA * xi) - np.sin(BETA * xi))
     v = np.column_stack([np.zeros_like(t)] + [d["p%d_vy" % i] for i in range(1, 21)])
     w = np.ones(21); w[1:-1:2] = 4; w[2:-1:2] = 2; w *= 0.05 / 3
-    q = (v * phi * w).sum(1) / (phi * phi * w).sum()
-    j = int(np.argmax(q < 0))
-    if j == 0:
-        raise SystemExit("FAIL: modal velocity did not change sign: run longer")
-    tz = t[j - 1] + (t[j] - t[j - 1]) * q[j - 1] / (q[j - 1] - q[j])
-    return 1.0 / (4 * tz)
+    return T.modal_frequency(t, v, phi, w)
 
 
 f = {}

@@ -78,13 +78,7 @@ def run(mesh, interlayer, f_expected, skin=False):
     phi = np.sin(np.pi * X / L)
     v = np.column_stack([d["p%d_vy" % i] for i in range(21)])
     w = np.ones(21); w[1:-1:2] = 4; w[2:-1:2] = 2
-    q = (v * phi * w).sum(1) / (phi * phi * w).sum()
-    j = int(np.argmax(q < 0))
-    if j == 0:
-        T.check(False, "modal velocity changed sign within the run (%s)" % mesh)
-        T.finish()
-    tz = t[j - 1] + (t[j] - t[j - 1]) * q[j - 1] / (q[j - 1] - q[j])
-    return 1 / (4 * tz)
+    return T.modal_frequency(t, v, phi, w)
 
 
 def shear(G):

@@ -64,12 +64,7 @@ def frequency(out):
     mode = np.array([bessel(0, LAMBDA * r, False) - bessel(0, LAMBDA, False) / bessel(0, LAMBDA, True) * bessel(0, LAMBDA * r, True) for r in rho])
     v = np.column_stack([d["p%d_vz" % i] for i in range(21)])
     w = np.ones(21); w[1:-1:2] = 4; w[2:-1:2] = 2; w *= rho / (3 * 20)
-    q = (v * mode * w).sum(1) / (mode * mode * w).sum()
-    j = int(np.argmax(q < 0))
-    if j == 0:
-        raise SystemExit("FAIL: modal velocity did not change sign: run longer")
-    tz = t[j - 1] + (t[j] - t[j - 1]) * q[j - 1] / (q[j - 1] - q[j])
-    return 1.0 / (4 * tz)
+    return T.modal_frequency(t, v, mode, w)
 
 
 layers = [2, 4, 6]
