@@ -25,11 +25,13 @@ namespace fdem {
 namespace {
 
 // Sizes of the records, from the dimension (decision 29): in 2D those of
-// decision 13 (record 25, search record 31, moving 12, region 66 reals).
-// Record of an active element: key(dim) x(dn) v(dn) Xref(dn) region intact_mask corner_group(nen),
-// dn = dim (dim + 1) coordinates of its nodes.
+// decision 13 (record 22, search record 28, moving 12, region 66 reals).
+// Record of an active element: key(dim) x(dn) v(dn) vertex(nen) region intact_mask corner_group(nen),
+// dn = dim (dim + 1) coordinates of its nodes; vertex: the mesh vertex of each
+// corner (global_vertex), which tells cells that share one from cells of two
+// bodies that merely touch at the same coordinates (decision 30).
 struct Layout {
-  int dim, nen, dn, x, v, X, region, mask, group, record;
+  int dim, nen, dn, x, v, vertex, region, mask, group, record;
   int search_record; // sent at a search: the record and the node coordinates the search boxes come from
   int moving;        // sent every other evaluation to the ranks holding an element as halo: x v
   int tiles, region_size; // a rank's region at a search: kTiles^dim boxes, its active count, a blow-up flag
@@ -42,7 +44,7 @@ Layout layout(int dim)
   L.dim = dim;
   L.nen = dim + 1;
   L.dn  = dim * L.nen;
-  L.x = dim, L.v = L.x + L.dn, L.X = L.v + L.dn, L.region = L.X + L.dn, L.mask = L.region + 1, L.group = L.mask + 1, L.record = L.group + L.nen;
+  L.x = dim, L.v = L.x + L.dn, L.vertex = L.v + L.dn, L.region = L.vertex + L.nen, L.mask = L.region + 1, L.group = L.mask + 1, L.record = L.group + L.nen;
   L.search_record = L.record + L.dn;
   L.moving        = 2 * L.dn;
   L.tiles         = dim == 3 ? kTiles * kTiles * kTiles : kTiles * kTiles;
@@ -292,8 +294,10 @@ PetscErrorCode vertex_owners(FDem fd)
   DM            dm = fd->dm;
   const int     dim = fd->dim, nen = dim + 1;
   PetscFunctionBeginUser;
-  PetscMPIInt rank;
+  PetscMPIInt rank, size;
   PetscCallMPI(MPI_Comm_rank(C.comm, &rank));
+  PetscCallMPI(MPI_Comm_size(C.comm, &size));
+  PetscCheck(size <= (1 << 20), C.comm, PETSC_ERR_SUP, "Contact names mesh vertices by (rank, point) in one double: at most 2^20 ranks, not %d", (int)size);
   PetscInt           vStart, vEnd, pStart, pEnd, nroots, nleaves;
   const PetscInt    *ilocal;
   const PetscSFNode *iremote;
@@ -339,7 +343,6 @@ PetscErrorCode vertex_owners(FDem fd)
 
 // ---- the local list: owned active elements and their halo ----------------
 
-// Record of owned element e from the local displacements u.
 // The moving part of element e's record: current coordinates x = X + u and velocities.
 void fill_motion(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r)
 {
@@ -353,6 +356,11 @@ void fill_motion(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r)
     }
 }
 
+// One number for mesh vertex `root` of rank `rank` (point SF root), the same
+// on every rank and exact in a double (ranks below 2^20, points below 2^32).
+PetscReal global_vertex(PetscMPIInt rank, PetscInt root) { return (PetscReal)rank * 4294967296.0 + (PetscReal)root; }
+
+// Record of owned element e from the local displacements u.
 void fill_record(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r)
 {
   const ContactState &C = *fd->contact;
@@ -360,8 +368,7 @@ void fill_record(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r)
   const int           dim = L.dim, nen = L.nen;
   for (int d = 0; d < dim; ++d) r[d] = fd->elem_key[dim * e + d];
   fill_motion(fd, e, u, r);
-  for (int k = 0; k < nen; ++k)
-    for (int d = 0; d < dim; ++d) r[L.X + dim * k + d] = fd->elem_Xref[dim * (nen * e + k) + d];
+  for (int k = 0; k < nen; ++k) r[L.vertex + k] = global_vertex(C.corner_rank[nen * e + k], C.corner_root[nen * e + k]);
   r[L.region] = fd->elem_region[e];
   r[L.mask]   = intact_mask(fd, e);
   for (int c = 0; c < nen; ++c) r[L.group + c] = C.corner_group[nen * e + c];
@@ -630,14 +637,18 @@ PetscErrorCode search(FDem fd, const PetscScalar *u, const std::vector<PetscReal
 //   broken joint or a free face, the two cells are separate pieces there and
 //   touch (decisions 11, 29).
 // Faces behind a fully broken joint share dim vertices and do touch.
+// Shared means the same mesh vertex, not the same reference coordinates: two
+// bodies meshed apart that meet with zero gap (the glass in its channel) have
+// coincident vertices that link nothing, and a corner group label is a
+// position within one vertex's ring, meaningless against another vertex's
+// (decision 30).
 int shared_vertices(const PetscReal *ra, const PetscReal *rb, const Layout &L, int sa[3], int sb[3])
 {
-  const PetscReal *Xa = ra + L.X, *Xb = rb + L.X;
-  const int        dim = L.dim;
+  const PetscReal *Va = ra + L.vertex, *Vb = rb + L.vertex;
   int              shared = 0;
   for (int k = 0; k < L.nen; ++k)
     for (int l = 0; l < L.nen; ++l)
-      if (std::equal(Xa + dim * k, Xa + dim * k + dim, Xb + dim * l)) {
+      if (Va[k] == Vb[l]) {
         if (shared < 3) sa[shared] = k, sb[shared] = l;
         shared++;
       }

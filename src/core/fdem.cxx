@@ -178,6 +178,29 @@ PetscErrorCode OptionsRealVector(PetscOptionItems *PetscOptionsObject, const cha
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode OptionsRealList(PetscOptionItems *PetscOptionsObject, const char opt[], const char text[], const char man[], std::vector<PetscReal> *values, PetscBool *set)
+{
+  const char *raw   = nullptr;
+  PetscBool   found = PETSC_FALSE;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsFindPair(PetscOptionsObject->options, PetscOptionsObject->prefix, opt, &raw, &found));
+  PetscInt count = 1;
+  for (const char *c = raw; found && c && *c; ++c) count += *c == ',';
+  std::vector<PetscReal> given(std::max<size_t>(values->size(), count));
+  std::copy(values->begin(), values->end(), given.begin());
+  PetscInt n = found ? count : (PetscInt)values->size();
+  PetscCall(PetscOptionsRealArray(opt, text, man, given.data(), &n, set)); // also registers it for -help
+  if (*set) values->assign(given.begin(), given.begin() + n);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckListCapacity(MPI_Comm comm, const char opt[], PetscInt n, PetscInt capacity)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(n < capacity, comm, PETSC_ERR_USER_INPUT, "%s has %" PetscInt_FMT " or more entries: at most %" PetscInt_FMT " are read", opt, n, capacity - 1);
+  PetscFunctionReturn(0);
+}
+
 } // namespace fdem
 
 // PETSc's "Input string abc has no numeric value" names no option: find the
@@ -235,6 +258,7 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
     char    *kv[32];
     PetscInt nkv = 32;
     PetscCall(PetscOptionsStringArray("-fdem_mesh_parameters", "name=value,...: values of the .geo's DefineConstant parameters", "FDemSetUp", kv, &nkv, &set));
+    if (set) PetscCall(CheckListCapacity(comm, "-fdem_mesh_parameters", nkv, 32));
     if (set) {
       fd->mesh_parameters.clear();
       for (PetscInt i = 0; i < nkv; ++i) {
@@ -276,12 +300,13 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(CheckRealOption(comm, "-fdem_energy_tolerance", fd->energy_tolerance, fd->energy_tolerance >= 0, ">= 0 (0: no check)"));
   PetscCall(PetscOptionsReal("-fdem_output_interval", "Time between field outputs to fields.h5, 0: first and last step only (s)", "FDemSetUpTS", fd->output_interval, &fd->output_interval, nullptr));
   PetscCall(CheckRealOption(comm, "-fdem_output_interval", fd->output_interval, fd->output_interval >= 0, ">= 0 (s; 0: first and last step only)"));
-  PetscReal times[64] = {0};
-  PetscInt  nt = 64;
-  PetscCall(PetscOptionsRealArray("-fdem_output_times", "Times of field outputs t1,t2,... (s), besides -fdem_output_interval", "FDemSetUpTS", times, &nt, &set));
-  if (set) {
-    for (PetscInt i = 0; i < nt; ++i) PetscCall(CheckRealOption(comm, "-fdem_output_times", times[i], times[i] >= 0, "a list of times >= 0 (s)"));
-    fd->output_times.assign(times, times + nt);
+  {
+    std::vector<PetscReal> times;
+    PetscCall(OptionsRealList(PetscOptionsObject, "-fdem_output_times", "Times of field outputs t1,t2,... (s), besides -fdem_output_interval", "FDemSetUpTS", &times, &set));
+    if (set) {
+      for (PetscReal t : times) PetscCall(CheckRealOption(comm, "-fdem_output_times", t, t >= 0, "a list of times >= 0 (s)"));
+      fd->output_times = times;
+    }
   }
   PetscCall(PetscOptionsBool("-fdem_write_fields", "Write fields.h5 (off: CSV files only)", "FDemSetUpTS", fd->write_fields, &fd->write_fields, nullptr));
   PetscCall(PetscOptionsInt("-fdem_output_compression", "Deflate level 0-9 of the datasets of fields.h5 (0: none; the default 1 is fast and stores about a third, higher levels gain 2% more, docs/OUTPUT.md)", "FDemSetUpTS",
@@ -291,6 +316,7 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(ContactSetFromOptions(fd, PetscOptionsObject));
   PetscCall(CheckpointSetFromOptions(fd, PetscOptionsObject));
   PetscCall(PetscOptionsStringArray("-fdem_probes", "Names of probe points; each needs -fdem_probe_<name> x,y", "FDemSetUp", names, &n, &set));
+  if (set) PetscCall(CheckListCapacity(comm, "-fdem_probes", n, 32));
   if (set) {
     fd->probes.clear();
     for (PetscInt i = 0; i < n; ++i) {

@@ -338,6 +338,12 @@ PetscErrorCode LocateProbes(FDem);
 // With min_count >= 0, min_count to count components are accepted, their number in *n_given.
 PetscErrorCode OptionsRealVector(PetscOptionItems *PetscOptionsObject, const char opt[], const char text[], const char man[], PetscReal values[], PetscInt count,
                                  const char *components, PetscBool *set, PetscInt min_count = -1, PetscInt *n_given = nullptr);
+// Reads option opt (inside an options block) as a list of reals of any length into *values
+// (left as it is when the option is not given): PETSc's array readers stop silently at their
+// buffer's size, so the entries of the raw value are counted first.
+PetscErrorCode OptionsRealList(PetscOptionItems *PetscOptionsObject, const char opt[], const char text[], const char man[], std::vector<PetscReal> *values, PetscBool *set);
+// Option opt, read by PETSc into a buffer of `capacity` entries, gave n: an error when it may have held more.
+PetscErrorCode CheckListCapacity(MPI_Comm, const char opt[], PetscInt n, PetscInt capacity);
 // A real option read into *value must be finite and in the range the predicate says: the error names the option.
 PetscErrorCode CheckRealOption(MPI_Comm, const char opt[], PetscReal value, bool in_range, const char range[]);
 PetscErrorCode ProbeValues(FDem, const Probe &, const PetscScalar *ulocal, PetscReal disp[], PetscReal vel[]);

@@ -193,6 +193,7 @@ PetscErrorCode name_list_option(FDem fd, PetscOptionItems *PetscOptionsObject, c
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsStringArray(opt, help, "FDemSetUp", names, &n, &set));
   if (!set) PetscFunctionReturn(0);
+  PetscCall(CheckListCapacity(comm, opt, n, 64));
   for (PetscInt i = 0; i < n; ++i) {
     bool found = false;
     for (auto &b : bnds)
@@ -269,6 +270,7 @@ PetscErrorCode SetRegionsFromOptions(FDem fd, PetscOptionItems *PetscOptionsObje
     PetscCall(PetscOptionsRealArray(opt, "t1,s1,t2,s2,...: from time t_k (s) on, the prescribed velocity is s_k times -fdem_<boundary>_velocity (1 before t1; 0 holds the boundary)",
                                     "FDemSetUp", sched, &ns, &set));
     if (set && !help_only) {
+      PetscCall(CheckListCapacity(comm, opt, ns, 64));
       PetscCheck(ns % 2 == 0 && ns > 0, comm, PETSC_ERR_USER_INPUT, "%s has %" PetscInt_FMT " value(s): give pairs t1,s1,t2,s2,... (time in s, factor)", opt, ns);
       for (PetscInt k = 0; k < ns; ++k) {
         char what[320];

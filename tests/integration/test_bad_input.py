@@ -77,6 +77,7 @@ cases = [
     ("thickness on a 3D mesh", BAR3 + ["-fdem_thickness", "0.01"], ["-fdem_thickness", "3D"]),
     ("plane strain on a 3D mesh", BAR3 + ["-fdem_plane_strain"], ["-fdem_plane_strain", "3D"]),
     ("plate mode on a 2D mesh", TINY + ["-fdem_plate_initial_velocity_plate_mode", "0,0,0.01,1"], ["-fdem_plate_initial_velocity_plate_mode", "2D"]),
+    ("more probes than are read", TINY + ["-fdem_probes", ",".join("P%d" % i for i in range(40))], ["-fdem_probes has 32 or more entries", "at most 31"]),
     ("plate mode of zero radius", BAR3 + ["-fdem_bar_initial_velocity_plate_mode", "0,0,0,1"], ["-fdem_bar_initial_velocity_plate_mode", "a > 0"]),
     ("missing mesh file", ["-fdem_mesh", "no/such/mesh.msh"] + GLASS + RUN, ["no/such/mesh.msh", "-fdem_mesh"]),
     ("no mesh at all", GLASS + RUN, ["-fdem_mesh"]),

@@ -10,7 +10,8 @@ after 1.6 us instead of 16 us: the free flight is nothing to test), to
 230 us. The speed is the paper's 3.13 m/s: at 5-20 m/s the coarse beam also
 cracks at its top 15-30 mm inside the supporters (hogging there), which the
 paper does not show, so the test keeps 3.13 m/s and runs long enough for the
-lower ply's flexural crack (first damage at 210-220 us on this mesh).
+lower ply's flexural crack (first damage at 226 us on this mesh; at
+210-220 us before the supporters' contact was fixed, docs/DECISIONS.md 30).
 
 - The upper ply cracks under the projectile ("cracked": a joint with a point
   at damage 1, the fields' joint damage, so a traction-free crack face there;
@@ -22,7 +23,7 @@ lower ply's flexural crack (first damage at 210-220 us on this mesh).
   field output every fragment holding glass cells is `attached` (fragments
   CSV; the cells' fragment numbers from fields.h5).
 - The lower ply's first crack starts at its bottom face: every damaged joint
-  of the lower ply at the first output that has one (every 1 us from 195 us
+  of the lower ply at the first output that has one (every 0.25 us from 200 us
   on, every 5 us before) lies within
   one element size (2.2 mm) of the bottom face y = -24 mm (a flexural crack;
   damage from the contact would come from its top, 10 mm above).
@@ -62,9 +63,9 @@ DROP = {"-ts_dt", "-ts_max_time", "-fdem_output_dir", "-fdem_output_times", "-fd
         "-fdem_history_interval", "-fdem_projectile_initial_velocity"}
 V = 3.13            # projectile speed (m/s)
 SPEED_NOTE = "the paper's 3.13 m/s"
-T_END = 2.3e-4      # s: the lower ply's first crack came at 210-220 us in this run
-OUT_DT = 1e-6       # s: field outputs from T_DENSE on (every 5 us before)
-T_DENSE = 1.95e-4   # s
+T_END = 2.4e-4      # s: the lower ply's first damage comes at 226 us in this run
+OUT_DT = 2.5e-7     # s: field outputs from T_DENSE on (every 5 us before); a crack runs
+T_DENSE = 2.0e-4    # s  about 4 mm in 1 us, so the first output must come within 0.25 us
 T_MPI = 1.2e-4      # s: past the first joints broken at both points (83-90 us)
 H = 2.2e-3          # coarse element size (1.1 mm x 2)
 FIRST_R = 4.5e-3
@@ -107,6 +108,8 @@ first_up = first_lo = None
 detached = []
 with h5py.File(out + "/fields.h5", "r") as f:
     region = f["mesh/region"][:].ravel()
+    n_times = len(times.split(","))
+    T.check(len(f["steps"]) >= n_times, "fields.h5: %d output steps for the %d times of -fdem_output_times (none dropped)" % (len(f["steps"]), n_times))
     for s in sorted(f["steps"].keys()):
         g = f["steps"][s]
         t = float(np.ravel(g.attrs["time"])[0])

@@ -390,3 +390,87 @@ TEST(ContactActivity, CornerGroups3DAreComponentsOfTheGlueGraph)
   ASSERT_EQ(VecDestroy(&U), 0);
   ASSERT_EQ(FDemDestroy(&fd), 0);
 }
+
+// Two bodies meshed apart that meet with zero gap (decision 30): the glass
+// block of block-on-support.geo on its steel block, whose meshes have
+// coincident vertices along y = 0 but share none. Pushed rigidly into the
+// support by a fiftieth of an element, every glass cell must feel every
+// support cell it overlaps: the contact force on each glass cell equals the
+// kernel's, called directly on all glass-support pairs (brute force). Cells
+// of the two bodies that meet at one coincident vertex are not corner
+// neighbours: nothing links them, and their corner group labels (positions
+// within two different vertices' rings) must not be compared.
+TEST(ContactActivity, BodiesMeetingAtCoincidentVerticesTouchEverywhere)
+{
+  const std::string P = "-coincident_fdem_";
+  set((P + "mesh").c_str(), std::string(FDEM_SOURCE_DIR) + "/tests/integration/meshes/block-on-support.geo");
+  for (const char *r : {"glass", "support"}) set((P + r + "_poisson_ratio").c_str(), "0.2");
+  set((P + "glass_density").c_str(), "2500");
+  set((P + "glass_youngs_modulus").c_str(), "70e9");
+  set((P + "glass_tensile_strength").c_str(), "30e6");
+  set((P + "glass_fracture_energy").c_str(), "4");
+  set((P + "support_density").c_str(), "7800");
+  set((P + "support_youngs_modulus").c_str(), "200e9");
+  set((P + "support_discretisation").c_str(), "fem");
+  set((P + "contact").c_str(), "1");
+  set((P + "output_dir").c_str(), std::string(FDEM_TEST_OUTPUT_DIR) + "/coincident_");
+  set((P + "write_fields").c_str(), "0");
+  set((P + "progress_interval").c_str(), "0");
+  FDem fd;
+  Vec  U, F;
+  ASSERT_NO_FATAL_FAILURE(create("coincident_", &fd, &U, &F));
+  ASSERT_TRUE(fd->alias_local) << "serial test: the state vector is indexed by the local offsets";
+  const fdem::ContactState &C = *fd->contact;
+  const PetscInt            glass = fd->elem_region[0] == 0 ? 0 : 1, n_regions = (PetscInt)fd->regions.size();
+  ASSERT_EQ(n_regions, 2);
+  // Precondition: glass and support cells with coincident reference corners.
+  PetscInt coincident = 0;
+  for (PetscInt g = 0; g < fd->n_owned_cells; ++g)
+    for (PetscInt s = 0; s < fd->n_owned_cells; ++s)
+      if (fd->elem_region[g] == glass && fd->elem_region[s] != glass)
+        for (int c = 0; c < 3; ++c) coincident += has_vertex(fd, s, &fd->elem_Xref[2 * (3 * g + c)]);
+  ASSERT_GT(coincident, 20) << "the two blocks' meshes have no coincident vertices along y = 0";
+  // The glass rigidly down by h/50 (no elastic or joint force).
+  const PetscReal delta = 2e-5;
+  PetscScalar    *u;
+  ASSERT_EQ(VecGetArray(U, &u), 0);
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
+    if (fd->elem_region[e] == glass)
+      for (int c = 0; c < 3; ++c) u[fd->elem_uoff[3 * e + c] + 1] = -delta;
+  ASSERT_EQ(VecRestoreArray(U, &u), 0);
+  ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
+  ASSERT_TRUE(C.conservative);
+  auto current = [&](PetscInt e) {
+    fdem::contact::Tri x;
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d) x(d, c) = fd->elem_Xref[2 * (3 * e + c) + d] - (d == 1 && fd->elem_region[e] == glass ? delta : 0.0);
+    return x;
+  };
+  PetscInt  touching = 0;
+  PetscReal fmax = 0, total_expected = 0, total_computed = 0;
+  for (PetscInt g = 0; g < fd->n_owned_cells; ++g) {
+    if (fd->elem_region[g] != glass) continue;
+    fdem::contact::Tri expected = fdem::contact::Tri::Zero(), computed;
+    for (PetscInt s = 0; s < fd->n_owned_cells; ++s) {
+      if (fd->elem_region[s] == glass) continue;
+      const fdem::contact::ContactResult r = fdem::contact::triangle_contact_conservative(current(g), current(s), C.pair_penalty[glass * n_regions + fd->elem_region[s]]);
+      if (!r.touching) continue;
+      touching++;
+      expected += fd->thickness * r.force_c;
+      EXPECT_TRUE(pair_listed(C, g, s)) << "glass cell " << g << " overlaps support cell " << s << " (area " << r.overlap_area << " m^2) unseen";
+    }
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d) computed(d, c) = C.elem_force[6 * g + 2 * c + d];
+    fmax = std::max(fmax, expected.cwiseAbs().maxCoeff());
+    EXPECT_LE((computed - expected).cwiseAbs().maxCoeff(), 1e-9 * std::max(fmax, 1.0)) << "glass cell " << g << ": contact force\n" << computed << "\nkernel, all support cells:\n" << expected;
+    total_expected += expected.row(1).sum();
+    total_computed += computed.row(1).sum();
+  }
+  EXPECT_GT(touching, 20);
+  // The support pushes the glass up, and all of it arrives.
+  EXPECT_GT(total_expected, 0.0);
+  EXPECT_NEAR(total_computed, total_expected, 1e-9 * total_expected);
+  ASSERT_EQ(VecDestroy(&F), 0);
+  ASSERT_EQ(VecDestroy(&U), 0);
+  ASSERT_EQ(FDemDestroy(&fd), 0);
+}
