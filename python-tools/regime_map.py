@@ -92,8 +92,8 @@ def study_rows(study, sweep_rows):
         rows.append({"row": row, "dir": d, "mass": mass, "h": beam["h"], "xp": beam["xp"],
                      "yt": beam["yt"], "energy": 0.5 * mass * speed ** 2,
                      "gfh": float(r["fracture_energy"]) * beam["h"]})
-    if not rows:
-        raise fdem_io.FdemIOError("%s/sweep.csv has no completed case" % study)
+    if not rows:   # the others may still make a table (e.g. a study's stiff runs not yet done)
+        sys.stderr.write("regime_map.py: warning: %s/sweep.csv has no completed case; left out\n" % study)
     return rows
 
 
@@ -217,6 +217,8 @@ def main():
     out = args.out or args.study[0]
     os.makedirs(out, exist_ok=True)
     rows = [r for study in args.study for r in study_rows(study, read_sweep(study))]
+    if not rows:
+        raise fdem_io.FdemIOError("no completed case in %s" % ", ".join(args.study))
     paths = [os.path.join(out, n) for n in ("regimes.csv", "regime_map.png", "contact_sheet.png")]
     write_regimes(rows, paths[0])
     plot_map(rows, paths[1])

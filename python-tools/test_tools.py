@@ -169,6 +169,19 @@ def do_checks(outdir, refdir, expected, pngdir, tmp):
     import fdem_io
     synthetic = expected is not None
 
+    # ---- hertz_check: its integrated equation of motion against the closed form
+    # (CASES.md's ball: 25 mm steel on glass at 0.5 m/s; 2.868 is Hertz's
+    # coefficient to 4 digits, so T agrees to about 1e-4, F to round-off).
+    import hertz_check
+    Es = hertz_check.effective_modulus(200e9, 0.3, 70e9, 0.2)
+    Th, Fh, _ = hertz_check.hertz_closed_form(0.511, 0.025, Es, 0.5)
+    tr, Fr = hertz_check.hertz_force_history(0.511, 0.025, Es, 0.5, n=4001)
+    check("hertz_check: contact time of m w'' = -k w^1.5 is Hertz's T", abs(tr[-1] / Th - 1) < 5e-4,
+          "%.3f us against %.3f us" % (1e6 * tr[-1], 1e6 * Th))
+    check("hertz_check: its peak force is Hertz's F", abs(Fr.max() / Fh - 1) < 1e-5, "%.5f kN against %.5f kN" % (Fr.max() / 1e3, Fh / 1e3))
+    check("hertz_check: CASES.md's 0.5 m/s ball: T 266 us, F 3.55 kN (E* 55.4 GPa there)",
+          abs(1e6 * Th - 266) < 1.5 and abs(Fh / 1e3 - 3.55) < 0.04, "T %.1f us, F %.3f kN, E* %.2f GPa" % (1e6 * Th, Fh / 1e3, Es / 1e9))
+
     # ---- fdem_io -------------------------------------------------------------
     h = fdem_io.read_history(outdir)
     check("fdem_io.read_history", h.nrows > 0 and all(c in h for c in fdem_io.HISTORY_COLUMNS),

@@ -32,6 +32,9 @@
 //   Surface "block_bottom"    : z = -Hblk (fixed)
 //   Surface "block_side"      : the cylindrical face r = Lb
 //   Point   "A", "B"          : see above (1-node elements, gmsh type 15)
+//   Surface "sym_x", "sym_y"  : with quarter = 1 only, the planes x = 0, y = 0
+// Parameter quarter = 1: only the quarter x, y >= 0 of both bodies, to be run
+//   with -fdem_fix_x sym_x -fdem_fix_y sym_y (the fine run of docs/results).
 
 SetFactory("OpenCASCADE");
 
@@ -47,17 +50,39 @@ DefineConstant[ d_grow    = {0.03,    Name "d_grow"} ];    // distance where the
 e = 1e-7;         // tolerance of the bounding-box selections [m]
 
 // ---- bodies ----------------------------------------------------------------
+DefineConstant[ quarter   = {0,       Name "quarter"} ];   // 1: the quarter x, y >= 0 only [-]
+
 Sphere(1)   = {0, 0, gap + R, R};
 Cylinder(2) = {0, 0, -Hblk, 0, 0, Hblk, Lb};
+If (quarter)
+  // The quarter x >= 0, y >= 0: the planes x = 0 and y = 0 are symmetry planes
+  // (sym_x, sym_y: -fdem_fix_x sym_x -fdem_fix_y sym_y); forces, masses and
+  // energies are a quarter of the whole model's.
+  Box(3) = {0, 0, -2 * Hblk, 2 * Lb, 2 * Lb, 4 * Hblk};
+  BooleanIntersection(11) = { Volume{1}; Delete; }{ Volume{3}; };
+  BooleanIntersection(12) = { Volume{2}; Delete; }{ Volume{3}; Delete; };
+  Coherence;
+EndIf
+sv = quarter ? 11 : 1;  // the sphere's and the block's volumes
+bv = quarter ? 12 : 2;
 
-top()    = Surface In BoundingBox{-Lb - e, -Lb - e, -e, Lb + e, Lb + e, e};
-bottom() = Surface In BoundingBox{-Lb - e, -Lb - e, -Hblk - e, Lb + e, Lb + e, -Hblk + e};
-side()   = Abs(Boundary{ Volume{2}; });
-side() -= {top(), bottom()};
-sphere_surface() = Abs(Boundary{ Volume{1}; });
+es = 1e-5;        // of the surface selections (OCC's boxes of curved faces are loose) [m]
+top()    = Surface In BoundingBox{-Lb - es, -Lb - es, -es, Lb + es, Lb + es, es};
+bottom() = Surface In BoundingBox{-Lb - es, -Lb - es, -Hblk - es, Lb + es, Lb + es, -Hblk + es};
+sym_x() = Surface In BoundingBox{-es, -Lb - es, -Hblk - es, es, Lb + es, gap + 2 * R + es};
+sym_y() = Surface In BoundingBox{-Lb - es, -es, -Hblk - es, Lb + es, es, gap + 2 * R + es};
+side()   = Abs(Boundary{ Volume{bv}; });
+side() -= {top(), bottom(), sym_x(), sym_y()};
+sphere_surface() = Abs(Boundary{ Volume{sv}; });
+sphere_surface() -= {sym_x(), sym_y()};
 
-Point(1001) = {0, 0, 0};
-Point{1001} In Surface{top(0)};
+If (quarter)
+  A() = Point In BoundingBox{-e, -e, -e, e, e, e};  // the top face's corner on the axis
+Else
+  Point(1001) = {0, 0, 0};
+  Point{1001} In Surface{top(0)};
+  A() = {1001};
+EndIf
 pole() = Point In BoundingBox{-e, -e, gap - e, e, e, gap + e};
 
 // ---- mesh sizes ------------------------------------------------------------
@@ -70,11 +95,15 @@ Mesh.MeshSizeFromCurvature = 0;
 Mesh.ElementOrder = 1;
 
 // ---- physical groups -------------------------------------------------------
-Physical Volume("sphere")           = {1};
-Physical Volume("block")            = {2};
+Physical Volume("sphere")           = {sv};
+Physical Volume("block")            = {bv};
 Physical Surface("sphere_boundary") = {sphere_surface()};
 Physical Surface("block_top")       = {top()};
 Physical Surface("block_bottom")    = {bottom()};
 Physical Surface("block_side")      = {side()};
-Physical Point("A") = {1001};
+Physical Point("A") = {A()};
 Physical Point("B") = {pole()};
+If (quarter)
+  Physical Surface("sym_x") = {sym_x()};
+  Physical Surface("sym_y") = {sym_y()};
+EndIf
