@@ -343,17 +343,27 @@ PetscErrorCode vertex_owners(FDem fd)
 
 // ---- the local list: owned active elements and their halo ----------------
 
-// The moving part of element e's record: current coordinates x = X + u and velocities.
-void fill_motion(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r)
+// The moving part of element e's record: current coordinates x = X + u and velocities
+// (and the coordinates once more into xy, when given). A template on the dimension: it
+// runs for every active element in every evaluation.
+template <int dim>
+void fill_motion_dim(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r, PetscReal *xy)
 {
-  const Layout &L = lay(fd);
-  const int     dim = L.dim, nen = L.nen;
+  constexpr int    nen = dim + 1, x = dim, v = dim + dim * nen; // Layout's x and v
+  const PetscReal *X    = &fd->elem_Xref[dim * nen * e];
+  const PetscInt  *uoff = &fd->elem_uoff[nen * e], *voff = &fd->elem_voff[nen * e];
   for (int k = 0; k < nen; ++k)
     for (int d = 0; d < dim; ++d) {
-      const PetscInt a = nen * e + k;
-      r[L.x + dim * k + d] = fd->elem_Xref[dim * a + d] + u[fd->elem_uoff[a] + d];
-      r[L.v + dim * k + d] = u[fd->elem_voff[a] + d];
+      const PetscReal c = X[dim * k + d] + u[uoff[k] + d];
+      r[x + dim * k + d] = c;
+      r[v + dim * k + d] = u[voff[k] + d];
+      if (xy) xy[dim * k + d] = c;
     }
+}
+void fill_motion(FDem fd, PetscInt e, const PetscScalar *u, PetscReal *r, PetscReal *xy = nullptr)
+{
+  if (fd->dim == 3) fill_motion_dim<3>(fd, e, u, r, xy);
+  else fill_motion_dim<2>(fd, e, u, r, xy);
 }
 
 // One number for mesh vertex `root` of rank `rank` (point SF root), the same
@@ -411,8 +421,7 @@ void refresh_owned(FDem fd, const PetscScalar *u)
   for (size_t i = 0; i < C.local_active.size(); ++i) {
     const PetscInt s = C.own_pos[i];
     PetscReal     *r = &C.records[L.record * s];
-    fill_motion(fd, C.local_active[i], u, r);
-    std::copy(r + L.x, r + L.x + L.dn, &C.xy[L.dn * s]);
+    fill_motion(fd, C.local_active[i], u, r, &C.xy[L.dn * s]);
   }
 }
 
@@ -735,6 +744,57 @@ struct PairKernel<3> {
   static void   friction(Result &r, const Simplex &xa, const Simplex &xb, const Simplex &va, const Simplex &vb, PetscReal mu, PetscReal vs) { contact::add_friction_3d(r, xa, xb, va, vb, mu, vs); }
 };
 
+// Some face plane of one simplex has every node of the other more than `gap` beyond it
+// (dim (dim + 1) node coordinates each; either orientation). A candidate pair whose
+// simplices are that far apart at a search cannot touch before the next: every node moves
+// less than half the buffer in between, so the plane shifted by half the buffer still
+// separates their convex hulls when gap is the buffer. Most of the boxes that meet do so
+// only because tetrahedra are slanted: C6 kept 17,294 such pairs, all without a shared
+// vertex, two thirds of them with their boxes meeting, and rejected each one in every step.
+template <int dim>
+bool apart_beyond(const PetscReal *xa, const PetscReal *xb, PetscReal gap)
+{
+  using Vec = Eigen::Matrix<PetscReal, dim, 1>;
+  constexpr int nen = dim + 1;
+  for (int side = 0; side < 2; ++side) {
+    const PetscReal *x = side ? xb : xa, *y = side ? xa : xb;
+    for (int k = 0; k < nen; ++k) { // the face opposite node k
+      const Vec o = Eigen::Map<const Vec>(x + dim * ((k + 1) % nen));
+      Vec       n;
+      if constexpr (dim == 2) {
+        const Vec e = Eigen::Map<const Vec>(x + dim * ((k + 2) % nen)) - o;
+        n << e.y(), -e.x();
+      } else {
+        n = (Eigen::Map<const Vec>(x + dim * ((k + 2) % nen)) - o).cross(Eigen::Map<const Vec>(x + dim * ((k + 3) % nen)) - o);
+      }
+      const PetscReal len = n.norm();
+      if (!(len > 0)) continue;
+      if (n.dot(Eigen::Map<const Vec>(x + dim * k) - o) > 0) n = -n; // outward: away from node k
+      PetscReal nearest = PETSC_MAX_REAL;
+      for (int i = 0; i < nen; ++i) nearest = std::min(nearest, n.dot(Eigen::Map<const Vec>(y + dim * i) - o));
+      if (nearest > gap * len) return true;
+    }
+  }
+  return false;
+}
+
+// The bounding boxes of two simplices (dim (dim + 1) node coordinates each) do not meet.
+template <int dim>
+inline bool boxes_apart(const PetscReal *xa, const PetscReal *xb)
+{
+  for (int d = 0; d < dim; ++d) {
+    PetscReal alo = xa[d], ahi = xa[d], blo = xb[d], bhi = xb[d];
+    for (int k = 1; k <= dim; ++k) {
+      alo = std::min(alo, xa[dim * k + d]);
+      ahi = std::max(ahi, xa[dim * k + d]);
+      blo = std::min(blo, xb[dim * k + d]);
+      bhi = std::max(bhi, xb[dim * k + d]);
+    }
+    if (alo > bhi || blo > ahi) return true;
+  }
+  return false;
+}
+
 // Forces of every candidate pair of the last search touching an owned element,
 // summed per element in the pair order (decision 13); returns the pairs this rank accounts for.
 template <int dim>
@@ -751,6 +811,13 @@ PetscInt pair_forces(FDem fd, bool energy)
   for (size_t p = 0; p < pairs.size(); ++p) {
     const int        i = pairs[p].first, j = pairs[p].second;
     const PetscReal *ri = &C.records[kRecord * i], *rj = &C.records[kRecord * j];
+    // Most candidate pairs do not touch: their bounding boxes are apart. Say so before
+    // the kernel, which would also find no overlap, but only after setting up its result
+    // (a quarter of the 3D contact phase on the Hertz case went to rejected pairs).
+    if (boxes_apart<dim>(ri + L.x, rj + L.x)) {
+      C.pair_touched[p] = false;
+      continue;
+    }
     const Eigen::Map<const typename K::Simplex> xi(ri + L.x), xj(rj + L.x), vi(ri + L.v), vj(rj + L.v);
     const PetscInt a = (PetscInt)ri[L.region], b = (PetscInt)rj[L.region];
     const PetscReal Ep = C.pair_penalty[a * n + b], mu = C.pair_friction[a * n + b];
@@ -868,7 +935,9 @@ PetscErrorCode ContactSetUp(FDem fd)
     const PetscInt   a = (PetscInt)ri[L.region], b = (PetscInt)rj[L.region];
     if (a == b && fd->regions[a].discretisation == Discretisation::fem) return true; // one shared-node body
     if (C.owner_local[i] < 0 && C.owner_local[j] < 0) return true;                 // both in the halo: their ranks' pair
-    return excluded(C, L, i, j);
+    if (excluded(C, L, i, j)) return true;
+    const PetscReal *xi = &C.search_xy[L.dn * i], *xj = &C.search_xy[L.dn * j];  // where the grid has them
+    return L.dim == 3 ? apart_beyond<3>(xi, xj, C.buffer) : apart_beyond<2>(xi, xj, C.buffer);
   };
   C.grid.set_exclude_callback(exclude);
   C.grid3.set_exclude_callback(exclude);

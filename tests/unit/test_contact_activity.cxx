@@ -74,6 +74,28 @@ void make_discs(const std::string &prefix, FDem *fd, Vec *U, Vec *F)
   create(prefix, fd, U, F);
 }
 
+// The glass block of block-on-support.geo (FEM-DEM) on its steel block (shared-node FEM),
+// the support's top at y = -gap, contact on, at rest: U = 0, forces evaluated once.
+void make_blocks(const std::string &prefix, const char *gap, FDem *fd, Vec *U, Vec *F)
+{
+  const std::string P = "-" + prefix + "fdem_";
+  set((P + "mesh").c_str(), std::string(FDEM_SOURCE_DIR) + "/tests/integration/meshes/block-on-support.geo");
+  for (const char *r : {"glass", "support"}) set((P + r + "_poisson_ratio").c_str(), "0.2");
+  set((P + "glass_density").c_str(), "2500");
+  set((P + "glass_youngs_modulus").c_str(), "70e9");
+  set((P + "glass_tensile_strength").c_str(), "30e6");
+  set((P + "glass_fracture_energy").c_str(), "4");
+  set((P + "support_density").c_str(), "7800");
+  set((P + "support_youngs_modulus").c_str(), "200e9");
+  set((P + "support_discretisation").c_str(), "fem");
+  set((P + "contact").c_str(), "1");
+  set((P + "output_dir").c_str(), std::string(FDEM_TEST_OUTPUT_DIR) + "/" + prefix);
+  set((P + "write_fields").c_str(), "0");
+  set((P + "progress_interval").c_str(), "0");
+  set((P + "mesh_parameters").c_str(), std::string("gap=") + gap);
+  create(prefix, fd, U, F);
+}
+
 } // namespace
 
 TEST(ContactActivity, HalfBrokenJointOpensItsCellsToContactButNotToEachOther)
@@ -402,23 +424,9 @@ TEST(ContactActivity, CornerGroups3DAreComponentsOfTheGlueGraph)
 // within two different vertices' rings) must not be compared.
 TEST(ContactActivity, BodiesMeetingAtCoincidentVerticesTouchEverywhere)
 {
-  const std::string P = "-coincident_fdem_";
-  set((P + "mesh").c_str(), std::string(FDEM_SOURCE_DIR) + "/tests/integration/meshes/block-on-support.geo");
-  for (const char *r : {"glass", "support"}) set((P + r + "_poisson_ratio").c_str(), "0.2");
-  set((P + "glass_density").c_str(), "2500");
-  set((P + "glass_youngs_modulus").c_str(), "70e9");
-  set((P + "glass_tensile_strength").c_str(), "30e6");
-  set((P + "glass_fracture_energy").c_str(), "4");
-  set((P + "support_density").c_str(), "7800");
-  set((P + "support_youngs_modulus").c_str(), "200e9");
-  set((P + "support_discretisation").c_str(), "fem");
-  set((P + "contact").c_str(), "1");
-  set((P + "output_dir").c_str(), std::string(FDEM_TEST_OUTPUT_DIR) + "/coincident_");
-  set((P + "write_fields").c_str(), "0");
-  set((P + "progress_interval").c_str(), "0");
   FDem fd;
   Vec  U, F;
-  ASSERT_NO_FATAL_FAILURE(create("coincident_", &fd, &U, &F));
+  ASSERT_NO_FATAL_FAILURE(make_blocks("coincident_", "0", &fd, &U, &F));
   ASSERT_TRUE(fd->alias_local) << "serial test: the state vector is indexed by the local offsets";
   const fdem::ContactState &C = *fd->contact;
   const PetscInt            glass = fd->elem_region[0] == 0 ? 0 : 1, n_regions = (PetscInt)fd->regions.size();
@@ -470,6 +478,53 @@ TEST(ContactActivity, BodiesMeetingAtCoincidentVerticesTouchEverywhere)
   // The support pushes the glass up, and all of it arrives.
   EXPECT_GT(total_expected, 0.0);
   EXPECT_NEAR(total_computed, total_expected, 1e-9 * total_expected);
+  ASSERT_EQ(VecDestroy(&F), 0);
+  ASSERT_EQ(VecDestroy(&U), 0);
+  ASSERT_EQ(FDemDestroy(&fd), 0);
+}
+
+// The candidate list of a search must hold every pair that can touch before the next
+// (decision 31: pairs are dropped when a face plane of one has the other more than the
+// buffer beyond it). The support 0.3 buffer below the glass at the search; then every node
+// moves by less than half the buffer (no new search), the two blocks towards each other by
+// 0.22 buffer each and at random: every glass-support pair that now overlaps must be listed
+// (a filter at zero distance instead of the buffer misses them).
+TEST(ContactActivity, CandidatesHoldEveryPairThatCanTouchBeforeTheNextSearch)
+{
+  FDem fd;
+  Vec  U, F;
+  ASSERT_NO_FATAL_FAILURE(make_blocks("candidates_", "5e-5", &fd, &U, &F));
+  ASSERT_TRUE(fd->alias_local) << "serial test: the state vector is indexed by the local offsets";
+  const fdem::ContactState &C = *fd->contact;
+  const PetscInt            glass = fd->elem_region[0] == 0 ? 0 : 1, searches = C.searches;
+  ASSERT_GT(5e-5, 0.2 * C.buffer);
+  ASSERT_LT(5e-5, 0.4 * C.buffer) << "the gap must be a fraction of the buffer (" << C.buffer << " m)";
+  const PetscReal approach = 0.22 * C.buffer, step = 0.1 * C.buffer; // |motion| <= 0.22 + 0.14 buffer
+  std::srand(7);
+  PetscScalar *u;
+  ASSERT_EQ(VecGetArray(U, &u), 0);
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d) {
+        const PetscInt k = fd->elem_uoff[3 * e + c] + d;
+        if (fd->elem_region[e] != glass && u[k] != 0.0) continue; // a shared support node moved already
+        u[k] = step * (2.0 * std::rand() / RAND_MAX - 1.0) + (d == 1 ? (fd->elem_region[e] == glass ? -approach : approach) : 0.0);
+      }
+  std::vector<fdem::contact::Tri> moved(fd->n_owned_cells);
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d) moved[e](d, c) = fd->elem_Xref[2 * (3 * e + c) + d] + u[fd->elem_uoff[3 * e + c] + d];
+  ASSERT_EQ(VecRestoreArray(U, &u), 0);
+  ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
+  ASSERT_EQ(C.searches, searches) << "the motion is below half the buffer: no new search";
+  PetscInt overlapping = 0;
+  for (PetscInt g = 0; g < fd->n_owned_cells; ++g)
+    for (PetscInt s = 0; s < fd->n_owned_cells; ++s)
+      if (fd->elem_region[g] == glass && fd->elem_region[s] != glass && fdem::contact::triangle_contact(moved[g], moved[s], 1.0).touching) {
+        overlapping++;
+        EXPECT_TRUE(pair_listed(C, g, s)) << "glass cell " << g << " overlaps support cell " << s << " unlisted";
+      }
+  EXPECT_GT(overlapping, 10);
   ASSERT_EQ(VecDestroy(&F), 0);
   ASSERT_EQ(VecDestroy(&U), 0);
   ASSERT_EQ(FDemDestroy(&fd), 0);

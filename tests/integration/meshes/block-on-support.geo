@@ -4,7 +4,7 @@
 // Not a paper case.
 //
 // Geometry (SI units, m; 2D): glass [0, 10 mm] x [0, 5 mm] on the support
-// [0, 10 mm] x [-5 mm, 0]. The two rectangles have their own points and
+// [0, 10 mm] x [-5 mm, 0] (lowered by the parameter gap, default 0). The two rectangles have their own points and
 // curves along y = 0, so their meshes have coincident vertices there but
 // share none: contact only, as the paper's glass and rigid channels.
 // Mesh: irregular (Delaunay) linear triangles of about lc = 1 mm, with
@@ -15,6 +15,7 @@
 //   Surface "support" : the lower block (shared-node FEM)
 
 DefineConstant[ lc = {1e-3, Name "lc"} ];   // element size [m]
+DefineConstant[ gap = {0, Name "gap"} ];   // support top at y = -gap [m]
 W = 0.01;   // width [m]
 H = 0.005;  // height of each block [m]
 
@@ -29,10 +30,10 @@ Line(4) = {4, 1};
 Curve Loop(1) = {1, 2, 3, 4};
 Plane Surface(1) = {1};
 
-Point(11) = {0, -H, 0, lc};
-Point(12) = {W, -H, 0, lc};
-Point(13) = {W, 0, 0, lc};
-Point(14) = {0, 0, 0, lc};
+Point(11) = {0, -H - gap, 0, lc};
+Point(12) = {W, -H - gap, 0, lc};
+Point(13) = {W, -gap, 0, lc};
+Point(14) = {0, -gap, 0, lc};
 Line(11) = {11, 12};
 Line(12) = {12, 13};
 Line(13) = {14, 13};   // same direction as line 1: the same node positions
