@@ -74,6 +74,19 @@ void make_discs(const std::string &prefix, FDem *fd, Vec *U, Vec *F)
   create(prefix, fd, U, F);
 }
 
+// Current node coordinates x = X + u of every owned cell (serial: U indexed by the local offsets).
+std::vector<fdem::contact::Tri> current_triangles(FDem fd, Vec U)
+{
+  std::vector<fdem::contact::Tri> x(fd->n_owned_cells);
+  const PetscScalar              *u;
+  EXPECT_EQ(VecGetArrayRead(U, &u), 0);
+  for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d) x[e](d, c) = fd->elem_Xref[2 * (3 * e + c) + d] + u[fd->elem_uoff[3 * e + c] + d];
+  EXPECT_EQ(VecRestoreArrayRead(U, &u), 0);
+  return x;
+}
+
 // The glass block of block-on-support.geo (FEM-DEM) on its steel block (shared-node FEM),
 // the support's top at y = -gap, contact on, at rest: U = 0, forces evaluated once.
 void make_blocks(const std::string &prefix, const char *gap, FDem *fd, Vec *U, Vec *F)
@@ -448,12 +461,7 @@ TEST(ContactActivity, BodiesMeetingAtCoincidentVerticesTouchEverywhere)
   ASSERT_EQ(VecRestoreArray(U, &u), 0);
   ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
   ASSERT_TRUE(C.conservative);
-  auto current = [&](PetscInt e) {
-    fdem::contact::Tri x;
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 2; ++d) x(d, c) = fd->elem_Xref[2 * (3 * e + c) + d] - (d == 1 && fd->elem_region[e] == glass ? delta : 0.0);
-    return x;
-  };
+  const std::vector<fdem::contact::Tri> x = current_triangles(fd, U);
   PetscInt  touching = 0;
   PetscReal fmax = 0, total_expected = 0, total_computed = 0;
   for (PetscInt g = 0; g < fd->n_owned_cells; ++g) {
@@ -461,7 +469,7 @@ TEST(ContactActivity, BodiesMeetingAtCoincidentVerticesTouchEverywhere)
     fdem::contact::Tri expected = fdem::contact::Tri::Zero(), computed;
     for (PetscInt s = 0; s < fd->n_owned_cells; ++s) {
       if (fd->elem_region[s] == glass) continue;
-      const fdem::contact::ContactResult r = fdem::contact::triangle_contact_conservative(current(g), current(s), C.pair_penalty[glass * n_regions + fd->elem_region[s]]);
+      const fdem::contact::ContactResult r = fdem::contact::triangle_contact_conservative(x[g], x[s], C.pair_penalty[glass * n_regions + fd->elem_region[s]]);
       if (!r.touching) continue;
       touching++;
       expected += fd->thickness * r.force_c;
@@ -510,11 +518,8 @@ TEST(ContactActivity, CandidatesHoldEveryPairThatCanTouchBeforeTheNextSearch)
         if (fd->elem_region[e] != glass && u[k] != 0.0) continue; // a shared support node moved already
         u[k] = step * (2.0 * std::rand() / RAND_MAX - 1.0) + (d == 1 ? (fd->elem_region[e] == glass ? -approach : approach) : 0.0);
       }
-  std::vector<fdem::contact::Tri> moved(fd->n_owned_cells);
-  for (PetscInt e = 0; e < fd->n_owned_cells; ++e)
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 2; ++d) moved[e](d, c) = fd->elem_Xref[2 * (3 * e + c) + d] + u[fd->elem_uoff[3 * e + c] + d];
   ASSERT_EQ(VecRestoreArray(U, &u), 0);
+  const std::vector<fdem::contact::Tri> moved = current_triangles(fd, U);
   ASSERT_EQ(FDemComputeForces(fd, 0.0, U, F), 0);
   ASSERT_EQ(C.searches, searches) << "the motion is below half the buffer: no new search";
   PetscInt overlapping = 0;
