@@ -5,7 +5,7 @@ two steel cubes (tests/integration/two_blocks_3d.opts, 760 tetrahedra) to 10 us
 partition cutting both cubes, against the serial run: history.csv (energies,
 contact energy, the exact sums of the pair-force columns, decision 24) and
 probes.csv byte-identical, as in 2D (run.test_mpi_contact); the halo is not
-empty (the ranks did exchange elements: the 3D records, 45 reals, went through
+empty (the ranks did exchange elements: the 3D records, 37 reals, went through
 the search and the refresh). And a restart from the serial run's checkpoint
 at 6 us, in contact (the contact tables of 3D width: keys 3, search
 coordinates 12, touching pairs 6 per row), continues it bit for bit: every
