@@ -9,7 +9,7 @@ foreach(script ${FDEM_RUN_TESTS})
   add_test(NAME run.${name} COMMAND ${SYSTEM_PYTHON} ${script})
   set_tests_properties(run.${name} PROPERTIES ENVIRONMENT "${FDEM_TEST_ENV}" TIMEOUT 900)
 endforeach()
-set_tests_properties(run.test_mpi run.test_arkode run.test_mpi_contact run.test_mpi_contact_beam run.test_delamination run.test_restart_ranks run.test_laminated_beam run.test_mpi_contact_3d PROPERTIES PROCESSORS 2)
+set_tests_properties(run.test_mpi run.test_arkode run.test_mpi_contact run.test_mpi_contact_beam run.test_delamination run.test_restart_ranks run.test_laminated_beam run.test_mpi_contact_3d run.test_mpi_fracture_3d PROPERTIES PROCESSORS 2)
 # Exits 77 only when ParaView's python modules are missing (scripts/setup.sh installs them).
 set_tests_properties(run.test_paraview PROPERTIES SKIP_RETURN_CODE 77 PROCESSORS 2)
 # Unit tests of python-tools/classify_regime.py (docs/REGIMES.md) on constructed joint
