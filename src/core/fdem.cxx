@@ -285,7 +285,7 @@ PetscErrorCode FDemSetFromOptions(FDem fd)
   PetscCall(PetscOptionsInt("-fdem_critical_dt_iterations", "Most Lanczos iterations for the critical time step (each one force evaluation)", "FDemSetUp", fd->critical_dt_max_iterations, &fd->critical_dt_max_iterations, nullptr));
   PetscCheck(fd->critical_dt_max_iterations >= 1, comm, PETSC_ERR_USER_INPUT, "-fdem_critical_dt_iterations %" PetscInt_FMT " is not a valid value: the critical time step needs at least 1 Lanczos iteration (default 1000)",
              fd->critical_dt_max_iterations);
-  PetscCall(PetscOptionsReal("-fdem_dt_fraction", "Time step as a fraction of the estimated critical step, when -ts_dt is not given; 0 (default): 0.45 if joints can break, else 0.9 (-)",
+  PetscCall(PetscOptionsReal("-fdem_dt_fraction", "Time step as a fraction of the estimated critical step, when -ts_dt is not given; 0 (default): 0.35 if joints can break, else 0.9 (-)",
                              "FDemSetUpTS", fd->dt_fraction, &fd->dt_fraction, &set));
   if (set) PetscCall(CheckRealOption(comm, "-fdem_dt_fraction", fd->dt_fraction, fd->dt_fraction > 0, "positive"));
   PetscCall(PetscOptionsString("-fdem_output_dir", "Directory for history.csv, probes.csv, fields.h5/.xdmf", "FDemSetUp", fd->output_dir, fd->output_dir, sizeof fd->output_dir, nullptr));
@@ -653,7 +653,7 @@ PetscErrorCode FDemView(FDem fd, PetscViewer viewer)
     const kernels::CohesiveProperties &c = r.cohesive;
     if (r.discretisation == Discretisation::fdem) {
       if (c.fracture())
-        PetscCall(PetscViewerASCIIPrintf(viewer, "  joints: ft %g Pa, Gf %g J/m^2, fs %g Pa, penalty %g Pa, z(a=%g,b=%g,c=%g) integral %.6f, joints up to %.4g m long\n",
+        PetscCall(PetscViewerASCIIPrintf(viewer, "  joints: ft %g Pa, Gf %g J/m^2, fs %g Pa, penalty %g Pa, z(a=%g,b=%g,c=%g) integral %.6f, joints no longer than %.4g m allowed (decision 4)\n",
                                          (double)c.tensile_strength, (double)c.fracture_energy, (double)c.shear_strength, (double)c.penalty, (double)c.curve.a,
                                          (double)c.curve.b, (double)c.curve.c, (double)c.z_integral, (double)c.largest_joint_length()));
       else PetscCall(PetscViewerASCIIPrintf(viewer, "  joints: unbreakable elastic glue, penalty %g Pa\n", (double)c.penalty));
