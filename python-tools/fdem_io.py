@@ -31,16 +31,36 @@ from collections import OrderedDict, namedtuple
 
 import numpy as np
 
-# A joint counts as broken when its damage reaches 1 (OUTPUT.md: "1 = broken").
+# A joint's damage (its largest point's) reaches 1 when one of its points is broken.
 # The tolerance absorbs a solver that writes 1 - eps.
 BROKEN_DAMAGE = 1.0 - 1e-9
+
+
+def _joint_state(jg, jd, npts, name):
+    """(broken (Nj) bool, point damage (Nj, npts) or None) of a joints group: broken is
+    decision 28's rule (every point broken) from joints/broken, or, in files written
+    before it was there, damage >= BROKEN_DAMAGE (some point broken)."""
+    if "broken" in jg:
+        broken = _as_shape(jg["broken"][()], (), name + "/broken") > 0.5
+        if len(broken) != len(jd):
+            raise FdemIOError("%s/broken: %d values for %d joints" % (name, len(broken), len(jd)))
+    else:
+        broken = jd >= BROKEN_DAMAGE
+    point = None
+    if "point_damage" in jg:
+        point = np.asarray(jg["point_damage"][()], dtype=float).reshape(-1)
+        if len(point) != npts * len(jd):
+            raise FdemIOError("%s/point_damage: %d values for %d joints of %d points"
+                              % (name, len(point), len(jd), npts))
+        point = point.reshape(-1, npts)
+    return broken, point
 
 HISTORY_COLUMNS = ["step", "time", "kinetic", "elastic", "joint_elastic",
                    "fracture_dissipated", "damping_dissipated", "external_work",
                    "total_energy", "broken_joints", "damaged_joints"]
 ENERGY_COLUMNS = ["kinetic", "elastic", "joint_elastic", "fracture_dissipated",
                   "damping_dissipated", "external_work", "contact"]
-PROBE_QUANTITIES = ["ux", "uy", "vx", "vy"]
+PROBE_QUANTITIES = ["ux", "uy", "uz", "vx", "vy", "vz"]  # uz, vz: 3D runs
 FRAGMENT_COLUMNS = ["fragment", "cells", "mass", "vx", "vy", "cx", "cy"]
 
 
@@ -241,7 +261,8 @@ class FieldsFile:
     .read_step(s, fields=None)
                 dict with the step's datasets: coordinates, displacement, velocity
                 (3Nc,2), stress (Nc,3: sxx, syy, sxy), damage (Nc), joint_coordinates
-                (Nj,2,2), joint_damage (Nj) (empty arrays if the step has no joints
+                (Nj,2,2), joint_damage (Nj), joint_broken (Nj, bool), joint_point_damage
+                (Nj,2; None in older files) (empty arrays if the step has no joints
                 group), joint_reference (Nj,2,2; None in files before issue 15),
                 plus 'info' (StepInfo) and any other per-cell dataset such as
                 'fragment' or 'max_principal_stress'. s: a StepInfo, a step number, or a
@@ -357,7 +378,8 @@ class FieldsFile:
     def read_step_3d(self, step):
         """A step of a tetrahedral mesh: dict info, coordinates (4Nc,3) = reference +
         displacement, joint_coordinates and joint_reference (Nj,3,3) (each damaged
-        joint's triangle), joint_damage (Nj) (OUTPUT.md "3D meshes")."""
+        joint's triangle), joint_damage (Nj), joint_broken (Nj, bool) and
+        joint_point_damage (Nj,3; None in older files) (OUTPUT.md "3D meshes")."""
         info = self.find_step(step)
         g = self.h5["steps"][info.name]
         ref = self.mesh_3d()["reference"]
@@ -382,6 +404,7 @@ class FieldsFile:
         else:
             jref, jc, jd = np.zeros((0, 3, 3)), np.zeros((0, 3, 3)), np.zeros(0)
         out["joint_coordinates"], out["joint_reference"], out["joint_damage"] = jc, jref, jd
+        out["joint_broken"], out["joint_point_damage"] = _joint_state(jg, jd, 3, g.name + "/joints")
         return out
 
     def available(self):
@@ -453,6 +476,7 @@ class FieldsFile:
             else:
                 jc, jd = np.zeros((0, 2, 2)), np.zeros(0)
             out["joint_coordinates"], out["joint_damage"] = jc, jd
+            out["joint_broken"], out["joint_point_damage"] = _joint_state(jg, jd, 2, g.name + "/joints")
             # reference end points (files since issue 15; None in older ones)
             out["joint_reference"] = (_as_shape(jg["reference"][()], (2, 2), g.name + "/joints/reference")
                                       if "reference" in jg else (jc.copy() if not len(jd) else None))

@@ -2,12 +2,14 @@
 """Plot probe histories (probes.csv of OUTPUT_DIR), optionally against a second run.
 
 Default: for every probe, its vertical displacement uy and vertical velocity vy,
-one panel each (rows = probes). The paper plots point A's uy (bottom of the beam
-at mid-span) and point B's vy (projectile point in contact).
+one panel each (rows = probes); in a 3D run (columns NAME_uz) uz and vz, z being
+vertical in the examples. The paper plots point A's uy (bottom of the beam at
+mid-span) and point B's vy (projectile point in contact).
 
 Select panels with
     --probe NAME      (repeatable or comma list; default: all probes) and
-    --quantity Q      (ux, uy, vx, vy; repeatable or comma list; default uy,vy),
+    --quantity Q      (ux, uy, uz, vx, vy, vz; repeatable or comma list; default
+                      uy,vy, in 3D uz,vz),
                       one panel per probe and quantity; or
     --panel NAME_Q    (repeatable, e.g. --panel A_uy --panel B_vy): exactly these.
 
@@ -29,7 +31,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fdem_io  # noqa: E402
 
 LABELS = {"ux": "horizontal displacement", "uy": "vertical displacement",
-          "vx": "horizontal velocity", "vy": "vertical velocity"}
+          "vx": "horizontal velocity", "vy": "vertical velocity",
+          "uz": "z displacement", "vz": "z velocity"}  # 3D runs: x, y in plane, z up
+LABELS_3D = {"ux": "x displacement", "uy": "y displacement", "vx": "x velocity", "vy": "y velocity"}
 
 
 def split_list(values):
@@ -49,12 +53,12 @@ def select_panels(table, probes, quantities, panels):
     if panels:
         for p in panels:
             if "_" not in p or p.rsplit("_", 1)[1] not in fdem_io.PROBE_QUANTITIES:
-                raise fdem_io.FdemIOError("--panel '%s' is not NAME_Q with Q in ux, uy, vx, vy" % p)
+                raise fdem_io.FdemIOError("--panel '%s' is not NAME_Q with Q in %s" % (p, ", ".join(fdem_io.PROBE_QUANTITIES)))
             out.append(tuple(p.rsplit("_", 1)))
     else:
         for q in quantities:
             if q not in fdem_io.PROBE_QUANTITIES:
-                raise fdem_io.FdemIOError("--quantity '%s' is not one of ux, uy, vx, vy" % q)
+                raise fdem_io.FdemIOError("--quantity '%s' is not one of %s" % (q, ", ".join(fdem_io.PROBE_QUANTITIES)))
         for name in probes or names:
             for q in quantities:
                 out.append((name, q))
@@ -113,7 +117,8 @@ def plot(table, panels, png, ref=None, label=None, ref_label=None):
         else:
             yf, yunit = 1.0, "m/s"
         ax.plot(t * fac, y * yf, "C0-", lw=1.4, label=label)
-        title = "probe %s: %s" % (name, LABELS[q])
+        three_d = "%s_uz" % name in table
+        title = "probe %s: %s" % (name, (LABELS_3D if three_d else LABELS).get(q, LABELS[q]))
         if yr is not None:
             ax.plot(ref["time"] * fac, yr * yf, "C3--", lw=1.2, label=ref_label)
             rel = relative_difference(t, y, ref["time"], yr)
@@ -133,7 +138,7 @@ def main():
     ap.add_argument("output_dir", help="solver output directory containing probes.csv")
     ap.add_argument("--probe", action="append", metavar="NAME", help="probe(s) to plot")
     ap.add_argument("--quantity", action="append", metavar="Q",
-                    help="quantity/quantities: ux, uy, vx, vy (default uy,vy)")
+                    help="quantity/quantities: ux, uy, uz, vx, vy, vz (default uy,vy; 3D uz,vz)")
     ap.add_argument("--panel", action="append", metavar="NAME_Q",
                     help="explicit panel, e.g. A_uy (repeatable; overrides --probe/--quantity)")
     fdem_io.add_reference_arguments(ap, "second run to overlay")
@@ -142,7 +147,9 @@ def main():
 
     table = fdem_io.read_probes(args.output_dir)
     ref = fdem_io.read_probes(args.reference) if args.reference else None
-    panels = select_panels(table, split_list(args.probe), split_list(args.quantity) or ["uy", "vy"],
+    names = fdem_io.probe_names(table)
+    default = ["uz", "vz"] if names and "%s_uz" % names[0] in table else ["uy", "vy"]
+    panels = select_panels(table, split_list(args.probe), split_list(args.quantity) or default,
                            split_list(args.panel))
     png = args.output or os.path.join(args.output_dir, "probes.png")
     results = plot(table, panels, png, ref, *fdem_io.run_labels(args))

@@ -7,8 +7,9 @@ reference + S * displacement with --scale S), lightly coloured by fragment
 exists for it; fragments are then recomputed as the groups of cells still
 joined, and their count is compared with the CSV), else by region (when there
 are several), else in a neutral grey; --color forces a choice. Damaged joints
-are line segments coloured by damage (colorbar); broken joints (damage >= 1)
-are black and thicker. With --times t1,t2,... the output step nearest each
+are line segments coloured by damage (a joint's largest point's, colorbar);
+broken joints (every point broken, decision 28: fields.h5's joints/broken; in
+older files damage >= 1) are black and thicker. With --times t1,t2,... the output step nearest each
 time is drawn in its own panel (a row or grid), titled with its time, like the
 paper's crack sequences. --report prints one line of counts per panel
 (key=value) for scripts and tests.
@@ -21,8 +22,9 @@ normal is its thinnest direction (--normal x|y|z to choose):
            examples/plate-bullet, normal z): the cells' boundary faces turned to
            the viewer (the plate's and the projectile's outline, lightly
            coloured by region), then every joint triangle with damage > 0
-           projected onto the plate's plane, coloured by damage, broken ones
-           (damage >= 1: a joint point broken, decision 28) black, the ones
+           projected onto the plate's plane, coloured by damage (its largest
+           point's: 1, the colour bar's end, once one point is broken), broken
+           ones (every point broken, decision 28) black, the ones
            nearest the viewer drawn last; a crack face across the plate shows
            as a line;
   bottom   the same from the -normal side (the back), mirrored as seen from
@@ -35,7 +37,8 @@ normal is its thinnest direction (--normal x|y|z to choose):
 normal z; the section shares its horizontal one), --zlim the section's range
 along the normal, --scale magnifies the
 displacement, --color region|neutral (no fragment colouring in 3D). --report
-adds per panel damaged/broken joint triangles, top_drawn/bottom_drawn,
+adds per panel damaged/broken joint triangles (damaged: not broken, damage > 0;
+opened: those of them with a broken point), top_drawn/bottom_drawn,
 section_joints/section_broken (segments), section_cells and
 section_max_offset (largest distance of a segment end from the plane).
 
@@ -176,7 +179,7 @@ class Renderer:
         current = coords if coords is not None else ref + disp
         jd = d["joint_damage"]
         jc = d["joint_coordinates"]
-        broken = jd >= fdem_io.BROKEN_DAMAGE
+        broken = d["joint_broken"]
         p = {"info": info, "x": x, "joint_damage": jd, "broken": broken, "unmatched": 0}
 
         frag_csv = self.fragment_csv(info)
@@ -321,7 +324,7 @@ def render(outdir, png, step=None, time=None, times=None, xlim=None, ylim=None, 
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     cb = fig.colorbar(sm, ax=axes.ravel().tolist(), shrink=0.9 if nr > 1 else 1.0,
                       aspect=30 if nr > 1 else 12, pad=0.01)
-    cb.set_label("joint damage (black: broken)")
+    cb.set_label("joint damage, largest point's (black: broken at every point)")
     if title:
         fig.suptitle(title)
     fdem_io.save_figure(fig, png, dpi=dpi)
@@ -332,6 +335,7 @@ def render(outdir, png, step=None, time=None, times=None, xlim=None, ylim=None, 
              "requested_time": chosen[k][1], "cells": len(r.mesh["cells"]),
              "cells_in_view": p["cells_in_view"], "joints": len(p["joint_damage"]),
              "damaged": int(np.sum(~p["broken"] & (p["joint_damage"] > 0))),
+             "opened": int(np.sum(~p["broken"] & (p["joint_damage"] >= fdem_io.BROKEN_DAMAGE))),
              "broken": int(np.sum(p["broken"])), "broken_in_view": p["broken_in_view"],
              "damaged_drawn": p["damaged_drawn"], "unmatched": p["unmatched"],
              "color": p["color_mode"]}
@@ -416,7 +420,7 @@ def panel_data_3d(ff, mesh, info, views, sec_axis, sec_at, scale):
     x = ref + scale * (d["coordinates"] - ref)
     jref, jd = d["joint_reference"], d["joint_damage"]
     jx = jref + scale * (d["joint_coordinates"] - jref)
-    broken = jd >= fdem_io.BROKEN_DAMAGE
+    broken = d["joint_broken"]
     p = {"info": info, "x": x, "joint_x": jx, "joint_damage": jd, "broken": broken}
     if "section" in views:
         tets = x[mesh["cells"]]
@@ -551,6 +555,7 @@ def render_3d(outdir, png, step=None, time=None, times=None, views=VIEWS_3D, nor
         s = {"panel": k, "step": p["info"].step, "time": p["info"].time,
              "requested_time": chosen[k][1], "cells": len(region), "joints": len(p["joint_damage"]),
              "damaged": int(np.sum(~p["broken"] & (p["joint_damage"] > 0))),
+             "opened": int(np.sum(~p["broken"] & (p["joint_damage"] >= fdem_io.BROKEN_DAMAGE))),
              "broken": int(np.sum(p["broken"])), "color": mode}
         for r, v in enumerate(views):
             ax = axes[r, k]
@@ -574,7 +579,7 @@ def render_3d(outdir, png, step=None, time=None, times=None, views=VIEWS_3D, nor
         stats.append(s)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cm)
     cb = fig.colorbar(sm, ax=axes.ravel().tolist(), shrink=0.9, aspect=30, pad=0.01)
-    cb.set_label("joint damage (black: broken)")
+    cb.set_label("joint damage, largest point's (black: broken at every point)")
     if title:
         fig.suptitle(title)
     fdem_io.save_figure(fig, png, dpi=dpi)

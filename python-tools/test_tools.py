@@ -101,8 +101,15 @@ def h5_counts(outdir):
             step = int(np.ravel(g.attrs["step"])[0]) if "step" in g.attrs else int(name)
             time = float(np.ravel(g.attrs["time"])[0])
             if "joints" in g:
-                d = np.ravel(g["joints"]["damage"][()])
-                rows.append((step, time, d.size, int(np.sum(d >= 1.0 - 1e-9))))
+                jg = g["joints"]
+                d = np.ravel(jg["damage"][()])
+                if "point_damage" in jg:
+                    # decision 28: broken when every point is (counted from the points here)
+                    pd = np.ravel(jg["point_damage"][()]).reshape(d.size, -1)
+                    nb = int(np.sum(np.all(pd >= 1.0 - 1e-9, axis=1)))
+                else:  # files before joints/broken: some point broken
+                    nb = int(np.sum(d >= 1.0 - 1e-9))
+                rows.append((step, time, d.size, nb))
             else:
                 rows.append((step, time, 0, 0))
     return sorted(rows)

@@ -60,19 +60,8 @@ const Layout &lay(FDem fd)
   return fd->dim == 3 ? L3 : L2;
 }
 
-// Every point broken (decision 28; in 2D both).
-bool joint_broken(FDem fd, PetscInt j)
-{
-  for (int i = 0; i < fd->dim; ++i)
-    if (!(fd->joints.damage[fd->dim * j + i] >= 1.0)) return false;
-  return true;
-}
-bool joint_opened(FDem fd, PetscInt j) // some point broken
-{
-  for (int i = 0; i < fd->dim; ++i)
-    if (fd->joints.damage[fd->dim * j + i] >= 1.0) return true;
-  return false;
-}
+bool joint_broken(FDem fd, PetscInt j) { return JointBroken(fd->joints, j, fd->dim); }
+bool joint_opened(FDem fd, PetscInt j) { return JointOpened(fd->joints, j, fd->dim); }
 
 // Bit k set: edge k of element e is glued by an intact joint (also an interface
 // joint, decision 25) or by the common nodes of a shared-node region, so that a walk

@@ -171,8 +171,17 @@ template <class T, class Less> void SortFew(T *first, int n, Less less)
 inline bool JointBroken(const Joints &J, PetscInt j, PetscInt dim)
 {
   for (PetscInt i = 0; i < dim; ++i)
-    if (J.damage[dim * j + i] < 1.0) return false;
+    if (!(J.damage[dim * j + i] >= 1.0)) return false;
   return true;
+}
+
+// Some point of the joint broken: its faces have started to open fully somewhere (contact
+// sees such a face as a surface, decision 28; fields.h5's joint damage is then 1).
+inline bool JointOpened(const Joints &J, PetscInt j, PetscInt dim)
+{
+  for (PetscInt i = 0; i < dim; ++i)
+    if (J.damage[dim * j + i] >= 1.0) return true;
+  return false;
 }
 
 } // namespace fdem

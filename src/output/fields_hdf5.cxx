@@ -194,6 +194,8 @@ void xdmf_entries(FDem fd, PetscInt step, PetscReal t, PetscInt nd_global)
     j += " <Geometry GeometryType=\"" + xy + "\">" + data_item(sj + "/reference", dim * Nj, dim) + "</Geometry>\n";
     j += attribute("displacement", "Vector", "Node", sj + "/displacement", dim * Nj, kVec);
     j += attribute("damage", "Scalar", "Cell", sj + "/damage", Nj, 1);
+    j += attribute("broken", "Scalar", "Cell", sj + "/broken", Nj, 1);
+    j += attribute("point_damage", "Scalar", "Node", sj + "/point_damage", dim * Nj, 1);
     j += attribute("dissipated", "Scalar", "Cell", sj + "/dissipated", Nj, 1);
     if (fd->n_interface_joints_global > 0) j += attribute("interface", "Scalar", "Cell", sj + "/interface", Nj, 1); // 1: between regions (decision 25)
   }
@@ -339,6 +341,10 @@ PetscErrorCode WriteFields(FDem fd, PetscInt step, PetscReal t, Vec U)
       const PetscReal *Dj = &J.damage[dim * damaged[i]];
       r[0] = std::min(1.0, *std::max_element(Dj, Dj + dim));
     }, &b));
+    // Broken by decision 28's rule (every point): the damage above is 1 from the first broken point.
+    PetscCall(write_real_rows(fd, sj + "/broken", nd, 1, [&](PetscInt i, PetscReal *r) { r[0] = JointBroken(J, damaged[i], dim) ? 1 : 0; }, &b));
+    // Each point's damage, on the face's vertices: how far a crack has run across the face.
+    PetscCall(write_real_rows(fd, sj + "/point_damage", dim * nd, 1, [&](PetscInt i, PetscReal *r) { r[0] = std::min(1.0, J.damage[dim * damaged[i / dim] + i % dim]); }, &b));
     // Energy each joint has dissipated (J, for the model's thickness), METHOD Sec. 4.
     PetscCall(write_real_rows(fd, sj + "/dissipated", nd, 1, [&](PetscInt i, PetscReal *r) { r[0] = JointDissipatedEnergy(fd, damaged[i]); }, &b));
     if (fd->n_interface_joints_global > 0)

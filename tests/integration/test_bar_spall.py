@@ -19,7 +19,9 @@ H - a = 2 mm - 0.4 mm = 1.6 mm, times the thickness 1 m.
   (1.6 mm x 1 mm, reference areas summed) in the plane x = 10 mm and dissipated Gf x area
   within 5e-4 (measured 7e-6); history's fracture energy, with the damaged faces
   around the crack (a wider process zone than in 2D: damaged unbroken joints beside
-  the ligament, measured 0.70%), between Gf x area and 1.01 Gf x area; the balance within 1e-3."""
+  the ligament, measured 0.70%), between Gf x area and 1.01 Gf x area; the balance within 1e-3;
+  fields.h5's joints/broken is decision 28's rule read from joints/point_damage (all three
+  points broken) and its count is history.csv's broken_joints at the last step (26)."""
 import numpy as np
 import fdemtest as T
 
@@ -66,6 +68,14 @@ import h5py
 with h5py.File(out + "/fields.h5", "r") as f:
     g = f["steps"][sorted(f["steps"].keys())[-1]]["joints"]
     tri, dmg, dis = g["reference"][:].reshape(-1, 3, 3), g["damage"][:].ravel(), g["dissipated"][:].ravel()
+    flag, points = g["broken"][:].ravel() > 0.5, g["point_damage"][:].reshape(-1, 3)
+    last_step = int(np.ravel(f["steps"][sorted(f["steps"].keys())[-1]].attrs["step"])[0])
+# decision 28 from the points: a triangle is broken when its three points are
+every_point = (points >= 1.0).all(axis=1)
+hb = h["broken_joints"][h["step"] == last_step]
+T.check(np.array_equal(flag, every_point) and np.array_equal(dmg, points.max(axis=1)) and len(hb) == 1 and hb[0] == every_point.sum() > 0,
+        "%s: joints/broken = all three points broken (%d triangles) = history.csv's broken_joints at step %d (%s); damage = largest point's"
+        % (tag, every_point.sum(), last_step, hb))
 broken = tri[dmg >= 1.0]
 area = 0.5 * np.linalg.norm(np.cross(broken[:, 1] - broken[:, 0], broken[:, 2] - broken[:, 0]), axis=1).sum()
 GfA = Gf * T.BAR_SPALL_3D_CRACK_AREA

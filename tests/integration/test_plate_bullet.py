@@ -18,8 +18,11 @@ joint damage) and the bullet's nodes:
 Cost: 10,000 steps of 5,128 tetrahedra, 47 s on the loaded machine.
 Pictures (python-tools/render_cracks.py, issue 13 item 6) of the same run, three
 times by three views (from the impact side, from the back, the section y = 0):
-- its --report counts of damaged (0 < D < 1) and broken (D >= 1) joint triangles per
-  panel equal those of joints/damage read here, and both plan views draw them all;
+- its --report counts of broken (every point, decision 28), damaged (the others with
+  D > 0) and opened (those of them with a broken point) joint triangles per panel
+  equal those of joints/point_damage read here, and both plan views draw them all;
+  the broken count equals history.csv's broken_joints at the step, and a joint's
+  damage is its largest point's;
 - the section's joint segments lie on the plane y = 0 (within 1e-12 m) and are as many
   as the damaged joint triangles (reference + displacement, read here) with corners on
   both sides of it; some glass and bullet cells are cut;
@@ -75,15 +78,21 @@ with h5py.File(out + "/fields.h5", "r") as f:
         g = f["steps"][by_step[r["step"]]]
         if "joints" in g:
             D = g["joints/damage"][:].ravel()
+            P = g["joints/point_damage"][:].reshape(-1, 3)
             y = (g["joints/reference"][:] + g["joints/displacement"][:]).reshape(-1, 3, 3)[:, :, 1]
         else:
-            D, y = np.zeros(0), np.zeros((0, 3))
-        broken, damaged = int((D >= 1).sum()), int(((D > 0) & (D < 1)).sum())
+            D, P, y = np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3))
+        # decision 28 from the points: broken at all three, opened at one or two
+        all_pts, any_pt = (P >= 1).all(axis=1), (P >= 1).any(axis=1)
+        broken, opened, damaged = int(all_pts.sum()), int((any_pt & ~all_pts).sum()), int(((D > 0) & ~all_pts).sum())
+        T.check(np.array_equal(D, P.max(axis=1)), "step %d: a joint's damage is its largest point's" % r["step"])
+        hb = h["broken_joints"][h["step"] == r["step"]]
+        T.check(len(hb) == 1 and hb[0] == broken, "step %d: joints broken at every point (%d) = history.csv's broken_joints (%s)" % (r["step"], broken, hb))
         cut = int(((y < 0).any(axis=1) & (y >= 0).any(axis=1) & (D > 0)).sum())
-        T.check(r["broken"] == broken and r["damaged"] == damaged and
+        T.check(r["broken"] == broken and r["damaged"] == damaged and r["opened"] == opened and
                 r["top_drawn"] == r["bottom_drawn"] == broken + damaged,
-                "pictures at step %d: %d broken and %d damaged joint triangles reported and drawn from both sides "
-                "(fields.h5: %d, %d)" % (r["step"], r["broken"], r["damaged"], broken, damaged))
+                "pictures at step %d: %d broken, %d damaged (%d of them opened at a point) joint triangles reported and "
+                "drawn from both sides (fields.h5: %d, %d, %d)" % (r["step"], r["broken"], r["damaged"], r["opened"], broken, damaged, opened))
         T.check(r["section_joints"] == cut and r["section_max_offset"] < 1e-12 and r["section_cells"] > 0,
                 "section y = 0 at step %d: %d joint segments (%d triangles cross it), %d of them broken, off the "
                 "plane by %.1e m, %d cells cut" % (r["step"], r["section_joints"], cut, r["section_broken"],
