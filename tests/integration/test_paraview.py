@@ -20,7 +20,8 @@ run (426 cells, joints damaged from the third output on) at 2 ranks with
   tetrahedra (4 points each, the exploded mesh's reference XYZ), displacement and stress
   are fields.h5's, the maximum principal stress the largest eigenvalue of the full
   tensor; joints.xdmf's damaged joints are triangles (3 points each) on their reference
-  points, damage = fields.h5's, warped onto joints/coordinates.
+  points, damage = fields.h5's, point_damage at their points and broken per triangle
+  as fields.h5's, warped onto joints/coordinates.
 Readers and filters only (no rendering, so no X server). Exits 77 (ctest SKIP)
 only when ParaView's python modules are not installed (scripts/setup.sh installs them)."""
 import json
@@ -77,7 +78,7 @@ def grid(d, names):
     return out
 
 res = {}
-for name, fields in (("fields", ["displacement", "stress", "max_principal_stress"]), ("joints", ["displacement", "damage"])):
+for name, fields in (("fields", ["displacement", "stress", "max_principal_stress"]), ("joints", ["displacement", "damage", "broken", "point_damage"])):
     r = OpenDataFile(sys.argv[1] + "/" + name + ".xdmf")
     times = list(r.TimestepValues)
     res[name] = {"reader": r.GetXMLName(), "times": times, "grids": [grid(block(r, t), fields if k in (0, len(times) - 1) else []) for k, t in enumerate(times)]}
@@ -210,7 +211,7 @@ with h5py.File(os.path.join(out3, "fields.h5"), "r") as h5:
     ref3, nc3 = h5["mesh/reference"][()], len(h5["mesh/cells"])
     g = h5["steps"][steps3[-1]]
     disp3, stress3 = g["displacement"][()], g["stress"][()]
-    j3 = {k: g["joints"][k][()] for k in ("reference", "coordinates", "damage", "cells")}
+    j3 = {k: g["joints"][k][()] for k in ("reference", "coordinates", "damage", "cells", "broken", "point_damage")}
 F3, J3 = res3["fields"], res3["joints"]
 T.check(F3["reader"] == "Xdmf3ReaderS" and J3["reader"] == "Xdmf3ReaderS" and len(F3["times"]) == len(steps3) == 3,
         "3D: OpenDataFile picks %s and %s, %d output times" % (F3["reader"], J3["reader"], len(F3["times"])))
@@ -226,6 +227,10 @@ jg3 = J3["grids"][-1]
 T.check(jg3["cells"] == len(j3["damage"]) > 0 and all(len(c) == 3 for c in jg3["lines"]) and jg3["lines"] == j3["cells"].tolist() and
         np.array_equal(np.array(jg3["xyz"]), j3["reference"]) and np.array_equal(np.array(jg3["cell:damage"]), j3["damage"]),
         "3D joints: %d damaged joints as triangles on their reference points, damage = fields.h5's" % jg3["cells"])
+pd3 = np.ravel(j3["point_damage"])
+T.check(np.array_equal(np.ravel(jg3.get("point:point_damage", [])), pd3) and np.array_equal(np.ravel(jg3.get("cell:broken", [])), np.ravel(j3["broken"])) and
+        np.ravel(j3["broken"]).sum() > 0,
+        "3D joints: point_damage on the triangles' %d points and broken per triangle (%d broken) = fields.h5's" % (len(pd3), np.ravel(j3["broken"]).sum()))
 e = np.abs(np.array(J3["warped"]["1.0"]) - j3["coordinates"]).max()
 T.check(e <= 4 * np.finfo(float).eps * np.abs(j3["coordinates"]).max(), "3D joints: WarpByVector x1 = joints/coordinates (error %.2g m)" % e)
 T.finish()
