@@ -36,7 +36,10 @@ normal is its thinnest direction (--normal x|y|z to choose):
 --xlim/--ylim set the plan views' ranges of the two in-plane axes (x, y for
 normal z; the section shares its horizontal one), --zlim the section's range
 along the normal, --scale magnifies the
-displacement, --color region|neutral (no fragment colouring in 3D). --report
+displacement, --color region|neutral (no fragment colouring in 3D), --mirror x,y
+draws a model of a symmetric part (examples/plate-bullet-fine's quarter, planes
+x = 0 and y = 0) reflected in those planes: the whole plate (the counts of
+--report stay the model's own; the drawn ones count the reflections). --report
 adds per panel damaged/broken joint triangles (damaged: not broken, damage > 0;
 opened: those of them with a broken point), top_drawn/bottom_drawn,
 section_joints/section_broken (segments), section_cells and
@@ -364,6 +367,17 @@ def parse_views(text):
     return views
 
 
+def parse_mirror(text):
+    """--mirror x,y: the axis indices of the planes (none when not given)."""
+    if not text:
+        return ()
+    names = [t.strip() for t in text.split(",")]
+    if any(n not in list(AXES) for n in names) or len(set(names)) != len(names):
+        fdem_io.fail("--mirror '%s': give distinct axes among %s, comma separated (x,y: the planes "
+                     "x = 0 and y = 0)" % (text, ", ".join(AXES)))
+    return tuple(AXES.index(n) for n in names)
+
+
 def plan_axes(normal):
     """The two in-plane axes (horizontal, vertical of the plan views) of a plate of normal axis n."""
     return [a for a in range(3) if a != normal]
@@ -413,15 +427,42 @@ def plane_cut(points, level):
     return out
 
 
-def panel_data_3d(ff, mesh, info, views, sec_axis, sec_at, scale):
-    """Geometry and counts of one step for every requested view."""
+def reflect(points, mirror):
+    """points (..., 3) followed by their reflections in the planes axis = 0 of `mirror`
+    (axis indices; each doubles the set, along the first axis)."""
+    for a in mirror:
+        r = points.copy()
+        r[..., a] *= -1.0
+        points = np.concatenate([points, r])
+    return points
+
+
+def mirror_mesh(mesh, mirror):
+    """The tetrahedral mesh with its reflections in the planes of `mirror` (reflect):
+    nodes, cells (renumbered copies) and regions; nodes on a plane coincide with
+    their reflections, so boundary_faces finds the faces there inside."""
+    ref, cells, region = mesh["reference"], mesh["cells"], mesh["region"]
+    for a in mirror:
+        cells = np.concatenate([cells, cells + len(ref)])
+        ref = reflect(ref, [a])
+        region = np.concatenate([region, region])
+    return dict(mesh, reference=ref, cells=cells, region=region)
+
+
+def panel_data_3d(ff, mesh, info, views, sec_axis, sec_at, scale, mirror=()):
+    """Geometry and counts of one step for every requested view; `mesh` is
+    mirror_mesh's when `mirror` names planes."""
     d = ff.read_step_3d(info)
     ref = mesh["reference"]
-    x = ref + scale * (d["coordinates"] - ref)
-    jref, jd = d["joint_reference"], d["joint_damage"]
-    jx = jref + scale * (d["joint_coordinates"] - jref)
-    broken = d["joint_broken"]
-    p = {"info": info, "x": x, "joint_x": jx, "joint_damage": jd, "broken": broken}
+    x = ref + scale * (reflect(d["coordinates"], mirror) - ref)
+    jd, broken = d["joint_damage"], d["joint_broken"]
+    counts = {"joints": len(jd), "damaged": int(np.sum(~broken & (jd > 0))),
+              "opened": int(np.sum(~broken & (jd >= fdem_io.BROKEN_DAMAGE))), "broken": int(np.sum(broken))}
+    jref = reflect(d["joint_reference"], mirror)
+    jx = jref + scale * (reflect(d["joint_coordinates"], mirror) - jref)
+    copies = 2 ** len(mirror)
+    jd, broken = np.tile(jd, copies), np.tile(broken, copies)
+    p = {"info": info, "x": x, "joint_x": jx, "joint_damage": jd, "broken": broken, "counts": counts}
     if "section" in views:
         tets = x[mesh["cells"]]
         p["cell_cut"] = plane_cut(tets, tets[:, :, sec_axis] - sec_at)
@@ -485,17 +526,20 @@ def draw_section(ax, p, face_color, horiz, normal, sec_axis, sec_at, min_damage,
 
 def render_3d(outdir, png, step=None, time=None, times=None, views=VIEWS_3D, normal=None,
               section_axis=None, section_at=None, xlim=None, ylim=None, zlim=None, scale=1.0, color="auto",
-              edges=None, min_damage=0.0, cmap="plasma_r", dpi=160, title=None):
-    """Render a 3D run: one row per view, one column per time. Returns per-panel count dicts."""
+              edges=None, min_damage=0.0, cmap="plasma_r", dpi=160, title=None, mirror=()):
+    """Render a 3D run: one row per view, one column per time (reflected in the planes
+    axis = 0 of `mirror`). Returns per-panel count dicts."""
     plt = fdem_io.use_agg()
     import matplotlib
     from matplotlib.colors import Normalize
     ff = fdem_io.FieldsFile(outdir)
     try:
         mesh = ff.mesh_3d()
-        ref = mesh["reference"]
-        if len(ref) == 0:
+        cells_model = len(mesh["region"])
+        if len(mesh["reference"]) == 0:
             raise fdem_io.FdemIOError("'%s' has an empty mesh" % ff.path)
+        mesh = mirror_mesh(mesh, mirror)
+        ref = mesh["reference"]
         lo, hi = ref.min(axis=0), ref.max(axis=0)
         if normal is None:   # a plate: its thinnest direction
             normal = int(np.argmin(hi - lo))
@@ -513,7 +557,7 @@ def render_3d(outdir, png, step=None, time=None, times=None, views=VIEWS_3D, nor
         horiz = a if section_axis == b else b
         faces = boundary_faces(mesh["cells"], ref) if ("top" in views or "bottom" in views) else None
         chosen = choose_steps(ff, step, time, times)
-        panels = [panel_data_3d(ff, mesh, info, views, section_axis, section_at, scale)
+        panels = [panel_data_3d(ff, mesh, info, views, section_axis, section_at, scale, mirror)
                   for info, _ in chosen]
     finally:
         ff.close()
@@ -553,10 +597,7 @@ def render_3d(outdir, png, step=None, time=None, times=None, views=VIEWS_3D, nor
     stats = []
     for k, p in enumerate(panels):
         s = {"panel": k, "step": p["info"].step, "time": p["info"].time,
-             "requested_time": chosen[k][1], "cells": len(region), "joints": len(p["joint_damage"]),
-             "damaged": int(np.sum(~p["broken"] & (p["joint_damage"] > 0))),
-             "opened": int(np.sum(~p["broken"] & (p["joint_damage"] >= fdem_io.BROKEN_DAMAGE))),
-             "broken": int(np.sum(p["broken"])), "color": mode}
+             "requested_time": chosen[k][1], "cells": cells_model, **p["counts"], "color": mode}
         for r, v in enumerate(views):
             ax = axes[r, k]
             if v == "section":
@@ -637,6 +678,9 @@ def main():
                     help="position of the section plane (m; default: the mesh's centre)")
     g3.add_argument("--zlim", metavar="E,F",
                     help="the section's range along the normal (m; default: the whole mesh)")
+    g3.add_argument("--mirror", metavar="A1,A2",
+                    help="reflect the model in the planes A = 0 (axes x, y, z) before drawing: "
+                         "the whole of a symmetric part (x,y: a quarter's whole)")
     args = ap.parse_args(join_negative_values(sys.argv[1:]))
     fdem_io.check_dir(args.output_dir)
     xlim = parse_pair(args.xlim, "--xlim") if args.xlim else None
@@ -653,11 +697,12 @@ def main():
                           AXES.index(args.section_axis) if args.section_axis else None,
                           args.section_at, xlim, ylim,
                           parse_pair(args.zlim, "--zlim") if args.zlim else None, args.scale,
-                          args.color, args.edges, args.min_damage, args.cmap, args.dpi, args.title)
+                          args.color, args.edges, args.min_damage, args.cmap, args.dpi, args.title,
+                          parse_mirror(args.mirror))
     else:
         if args.views != ",".join(VIEWS_3D) or args.normal or args.section_axis or \
-                args.section_at is not None or args.zlim:
-            fdem_io.fail("--views, --normal, --section-axis, --section-at and --zlim are for 3D runs; "
+                args.section_at is not None or args.zlim or args.mirror:
+            fdem_io.fail("--views, --normal, --section-axis, --section-at, --zlim and --mirror are for 3D runs; "
                          "'%s' holds a 2D mesh" % args.output_dir)
         stats = render(args.output_dir, png, args.step, args.time, times, xlim, ylim, args.scale,
                        args.color, args.edges, args.min_damage, args.cmap, args.cols, args.dpi,

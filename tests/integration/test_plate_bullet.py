@@ -27,9 +27,11 @@ times by three views (from the impact side, from the back, the section y = 0):
   as the damaged joint triangles (reference + displacement, read here) with corners on
   both sides of it; some glass and bullet cells are cut;
 - the PNG is written and not blank (test_tools.check_png).
-Measured at 25, 37.5, 50 us: 3/1, 25/5, 35/6 broken/damaged joint triangles; 3, 4, 5
-section segments (2, 2, 4 broken) over 407, 400, 404 cut cells, on the plane to
-3e-23 m; the three-by-three figure costs 2 s."""
+Measured at 25, 37.5, 50 us: 0/4, 0/30, 0/41 broken/damaged joint triangles (3, 25, 35
+of them opened at a point); 3, 4, 5 section segments (none broken) over 407, 400, 404
+cut cells, on the plane; the three-by-three figure costs 2 s.
+--mirror (examples/plate-bullet-fine's quarter drawn whole): reflected in x = 0 the
+counts stay the model's and every drawn joint, segment and cut cell is drawn twice."""
 import os
 import subprocess
 import sys
@@ -98,4 +100,25 @@ with h5py.File(out + "/fields.h5", "r") as f:
                 "plane by %.1e m, %d cells cut" % (r["step"], r["section_joints"], cut, r["section_broken"],
                                                   r["section_max_offset"], r["section_cells"]))
 T.check(test_tools.check_png("3D crack pictures", png, min_px=600), "the PNG %s is written, not blank" % png)
+
+# ---- --mirror (examples/plate-bullet-fine's quarter drawn whole): reflected in x = 0,
+# the whole plate lies on itself; the counts stay the model's, every drawn joint and cut
+# cell is drawn twice, and the section y = 0 (which the reflection maps to itself) is
+# still on the plane.
+png2 = os.path.join(out, "cracks3d-mirror.png")
+p = subprocess.run(["/usr/bin/python3", os.path.join(T.ROOT, "python-tools", "render_cracks.py"), out,
+                    "--times", "2.5e-5,3.75e-5,5e-5", "--views", "top,bottom,section", "--section-axis", "y",
+                    "--section-at", "0", "--mirror", "x", "--report", "-o", png2], capture_output=True, text=True, timeout=300)
+T.check(p.returncode == 0, "render_cracks.py --mirror x (exit %d) %s" % (p.returncode, p.stderr.strip()[-500:]))
+rep2 = test_tools.parse_report(p.stdout)
+T.check(len(rep2) == len(rep), "--mirror: %d panels reported" % len(rep2))
+for r, m in zip(rep, rep2):
+    same = all(m[k] == r[k] for k in ("step", "cells", "joints", "broken", "damaged", "opened"))
+    twice = all(m[k] == 2 * r[k] for k in ("top_drawn", "bottom_drawn", "top_drawn_broken", "section_joints", "section_broken", "section_cells"))
+    T.check(same and twice and m["section_max_offset"] < 1e-12,
+            "--mirror x at step %d: the model's counts (%d broken, %d damaged), twice the drawn ones (%d joints from the top, "
+            "%d section segments, %d cut cells)" % (m["step"], m["broken"], m["damaged"], m["top_drawn"], m["section_joints"], m["section_cells"]))
+p = subprocess.run(["/usr/bin/python3", os.path.join(T.ROOT, "python-tools", "render_cracks.py"), out, "--mirror", "x,w"],
+                   capture_output=True, text=True, timeout=300)
+T.check(p.returncode != 0 and "--mirror 'x,w'" in p.stderr, "--mirror x,w is refused, naming the option (%s)" % p.stderr.strip()[-200:])
 T.finish()

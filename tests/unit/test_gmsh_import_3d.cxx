@@ -306,6 +306,26 @@ TEST(GmshImport3D, PlateBulletFineHasFourLayers)
   EXPECT_NEAR(r.volume.at(glass) / (M_PI * 0.05 * 0.05 * 0.004), 1.0, 2e-3);
 }
 
+// The quarter the example runs (quarter=1): still four layers; the glass a
+// quarter of the plate, its rim a quarter of 2 pi a h; each symmetry plane
+// holds the glass's a x h rectangle (exact) and the quarter bullet's half
+// section Rb (Hb - Rb) + pi Rb^2 / 4 (its quarter circle cut into chords of
+// 1 to 2 mm: under 0.1% short; 0.5% allowed); every free face tagged
+// (import_example), so nothing of the cut faces is left out of sym_x, sym_y.
+TEST(GmshImport3D, PlateBulletFineQuarter)
+{
+  Imported        r;
+  const MshCounts m = import_example("pbq_", "plate-bullet-fine", &r, "quarter=1,lc_centre=3e-3,lc_rim=5e-3");
+  const double    a = 0.05, h = 0.004, Rb = 0.01, Hb = 0.033;
+  const int       glass = m.names.at("glass");
+  EXPECT_EQ(r.z_levels.at(glass), (std::set<long>{-4000000, -3000000, -2000000, -1000000, 0}));
+  EXPECT_EQ(r.cell_sets.at(glass), 3 * 4 * r.face_sets.at(m.names.at("glass_top")));
+  EXPECT_NEAR(r.volume.at(glass) / (M_PI * a * a * h / 4), 1.0, 2e-3);
+  EXPECT_NEAR(r.area.at(m.names.at("rim")) / (M_PI * a * h / 2), 1.0, 2e-3);
+  for (const char *plane : {"sym_x", "sym_y"}) EXPECT_NEAR(r.area.at(m.names.at(plane)) / (a * h + Rb * (Hb - Rb) + M_PI * Rb * Rb / 4), 1.0, 5e-3) << plane;
+  EXPECT_EQ(m.names.count("A"), 1u);
+}
+
 // The suite's coarse Hertz variant: the block's volume and faces (a cylinder
 // of radius and depth 50 mm, its circles cut into chords of about 10 mm: an
 // inscribed 31-gon is (2 pi/31)^2/6 = 0.7% short in area; 1% allowed;
