@@ -34,6 +34,22 @@ def energy_scale(h):
     return float(np.max(np.abs(np.concatenate(terms))))
 
 
+def energy_unit(h):
+    """The energies' unit: J in 3D (a z force column, or the directory's fields.h5 says
+    so), else J for the 2D run's out-of-plane thickness (docs/OUTPUT.md)."""
+    if any(c.startswith("force_") and c.endswith("_z") for c in h.columns):
+        return "J"
+    fields = os.path.join(os.path.dirname(os.path.abspath(h.path)), "fields.h5")
+    if os.path.exists(fields):
+        try:
+            with fdem_io.FieldsFile(fields) as ff:
+                if ff.dim == 3:
+                    return "J"
+        except fdem_io.FdemIOError:
+            pass
+    return "J per thickness"
+
+
 def plot(h, png, title=None, reference=None, label=None, ref_label=None):
     plt = fdem_io.use_agg()
     t = h["time"]
@@ -54,7 +70,7 @@ def plot(h, png, title=None, reference=None, label=None, ref_label=None):
     if missing:
         print("warning: '%s' lacks column(s) %s" % (h.path, ", ".join(missing)), file=sys.stderr)
     a.set_title("(a) energies")
-    a.set_ylabel("energy (J per thickness)")
+    a.set_ylabel("energy (%s)" % energy_unit(h))
     a.legend(fontsize=8, ncol=2)
 
     # (b) normalised kinetic energy
