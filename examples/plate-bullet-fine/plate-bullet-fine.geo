@@ -52,7 +52,7 @@ DefineConstant[ lc_bullet = {4e-3,    Name "lc_bullet"} ]; // bullet size far fr
 DefineConstant[ quarter   = {0,       Name "quarter"} ];   // 1: the quarter x, y >= 0 only
 d_nose = 0.015;   // height over which the bullet's size grows from lc_nose to lc_bullet [m]
 // Tolerance of the bounding-box selections [m]: OCC enlarges the boxes of the
-// quarter's entitie, cut by booleans, by more than 1e-7.
+// quarter's entities, cut by booleans, by more than 1e-7.
 e = quarter ? 1e-5 : 1e-7;
 
 // ---- bodies ----------------------------------------------------------------

@@ -118,6 +118,23 @@ for r, m in zip(rep, rep2):
     T.check(same and twice and m["section_max_offset"] < 1e-12,
             "--mirror x at step %d: the model's counts (%d broken, %d damaged), twice the drawn ones (%d joints from the top, "
             "%d section segments, %d cut cells)" % (m["step"], m["broken"], m["damaged"], m["top_drawn"], m["section_joints"], m["section_cells"]))
+# The counts above cannot tell a reflection from a copy; the geometry can. Reflected in
+# z = 0 (the plate's top face), every node's copy is at (x, y, -z), and the faces on
+# z = 0 meet their reflections: the reflected mesh's boundary faces are twice the
+# model's less the two copies of each glass top face (the bullet, 1 um above, keeps
+# all of its faces).
+import render_cracks  # noqa: E402
+with render_cracks.fdem_io.FieldsFile(out) as ff:
+    mesh = ff.mesh_3d()
+ref = mesh["reference"]
+faces, _ = render_cracks.boundary_faces(mesh["cells"], ref)
+on_top = int((ref[faces][:, :, 2] == 0).all(axis=1).sum())
+mm = render_cracks.mirror_mesh(mesh, (2,))
+faces_m, _ = render_cracks.boundary_faces(mm["cells"], mm["reference"])
+T.check(np.array_equal(mm["reference"][len(ref):], ref * [1, 1, -1]) and len(mm["cells"]) == 2 * len(mesh["cells"])
+        and on_top > 0 and len(faces_m) == 2 * len(faces) - 2 * on_top,
+        "mirror_mesh in z = 0: nodes reflected, %d boundary faces = 2 x %d - 2 x %d on the plane"
+        % (len(faces_m), len(faces), on_top))
 p = subprocess.run(["/usr/bin/python3", os.path.join(T.ROOT, "python-tools", "render_cracks.py"), out, "--mirror", "x,w"],
                    capture_output=True, text=True, timeout=300)
 T.check(p.returncode != 0 and "--mirror 'x,w'" in p.stderr, "--mirror x,w is refused, naming the option (%s)" % p.stderr.strip()[-200:])

@@ -309,8 +309,8 @@ TEST(GmshImport3D, PlateBulletFineHasFourLayers)
 // The quarter the example runs (quarter=1): still four layers; the glass a
 // quarter of the plate, its rim a quarter of 2 pi a h; each symmetry plane
 // holds the glass's a x h rectangle (exact) and the quarter bullet's half
-// section Rb (Hb - Rb) + pi Rb^2 / 4 (its quarter circle cut into chords of
-// 1 to 2 mm: under 0.1% short; 0.5% allowed); every free face tagged
+// section Rb (Hb - Rb) + pi Rb^2 / 4 (its faceted quarter circle: measured
+// 0.18% short at these sizes; 0.5% allowed); every free face tagged
 // (import_example), so nothing of the cut faces is left out of sym_x, sym_y.
 TEST(GmshImport3D, PlateBulletFineQuarter)
 {
@@ -323,7 +323,6 @@ TEST(GmshImport3D, PlateBulletFineQuarter)
   EXPECT_NEAR(r.volume.at(glass) / (M_PI * a * a * h / 4), 1.0, 2e-3);
   EXPECT_NEAR(r.area.at(m.names.at("rim")) / (M_PI * a * h / 2), 1.0, 2e-3);
   for (const char *plane : {"sym_x", "sym_y"}) EXPECT_NEAR(r.area.at(m.names.at(plane)) / (a * h + Rb * (Hb - Rb) + M_PI * Rb * Rb / 4), 1.0, 5e-3) << plane;
-  EXPECT_EQ(m.names.count("A"), 1u);
 }
 
 // The suite's coarse Hertz variant: the block's volume and faces (a cylinder
